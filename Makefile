@@ -1,0 +1,57 @@
+# OWC hybrid SPH–OpenFOAM toolkit. `make run` (main job) and `make test` do everything from a fresh clone.
+SHELL       := /bin/bash
+.DEFAULT_GOAL := run
+PYTHON      ?= python3
+VENV        := .venv
+PY          := $(VENV)/bin/python
+BUILD       := build
+STAMPS      := .setup
+CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
+SPH_SOURCES := $(shell find sph_solver -type f \( -name '*.cpp' -o -name '*.hpp' -o -name 'CMakeLists.txt' \) 2>/dev/null)
+PYTEST_ARGS ?=
+
+.PHONY: setup apt venv solver test run bench bench-sph validate clean distclean
+
+setup: apt venv solver
+
+# The apt step checks every package with dpkg (a fraction of a second) and installs only missing ones.
+apt:
+	@tools/setup_apt.sh
+
+venv: $(STAMPS)/venv
+$(STAMPS)/venv: pyproject.toml constraints.txt
+	@mkdir -p $(STAMPS)
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip==24.3.1
+	$(PY) -m pip install -q -c constraints.txt -e .
+	@touch $@
+
+solver: $(BUILD)/bin/sph
+$(BUILD)/build.ninja: sph_solver/CMakeLists.txt
+	cmake -S sph_solver -B $(BUILD) -G Ninja $(CMAKE_FLAGS)
+$(BUILD)/bin/sph: $(BUILD)/build.ninja $(SPH_SOURCES)
+	cmake --build $(BUILD) --parallel
+	@touch $@
+
+# One pytest session runs everything: the C++ GoogleTest cases are collected through ctest (tests/test_cpp_units.py),
+# so a single closing summary counts both languages.
+test: setup
+	$(PY) -m pytest $(PYTEST_ARGS)
+
+run: setup
+	$(PY) -m workflows main
+
+bench: bench-sph
+bench-sph: setup
+	$(PY) -m workflows bench sph
+
+# Full-resolution validation cases (not in CI): validation/<case>.json and a plot per case.
+validate: setup
+	$(PY) -m workflows validate $(CASES)
+
+clean:
+	rm -rf $(BUILD)
+	find . -name __pycache__ -type d -prune -exec rm -rf {} +
+
+distclean: clean
+	rm -rf $(VENV) $(STAMPS) runs .pytest_cache *.egg-info

@@ -1,0 +1,1 @@
+"""Interface between the OpenFOAM far field and the SPH near field (coupling.h5)."""

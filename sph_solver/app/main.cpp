@@ -1,0 +1,98 @@
+// sph: command-line front end of the SPH solver.
+//   sph run SCENE.toml --out DIR [--set section.key=value ...] [--threads N] [--restart] [--max-steps N]
+//   sph check SCENE.toml [--set ...]     validate a scene and print what it would build
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "sph/boundaries/geometry.hpp"
+#include "sph/io/hdf5_file.hpp"
+#include "sph/scene/scene.hpp"
+#include "sph/sim/simulation.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: sph run SCENE.toml --out DIR [--set section.key=value ...] [--threads N] [--restart] [--max-steps N] [--no-progress]\n"
+    "       sph check SCENE.toml [--set section.key=value ...]\n"
+    "       sph --version\n";
+
+int usage_error(const std::string& msg) {
+  std::fprintf(stderr, "sph: %s\n%s", msg.c_str(), kUsage);
+  return 1;
+}
+
+bool progress_wanted() {
+  const char* ci = std::getenv("CI");
+  const bool in_ci = ci && *ci && std::strcmp(ci, "false") != 0 && std::strcmp(ci, "0") != 0;
+  return isatty(STDERR_FILENO) && !in_ci;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) return usage_error("no command");
+  if (args[0] == "--version") { std::printf("sph %s\n", SPH_VERSION); return 0; }
+  if (args[0] == "--help" || args[0] == "-h") { std::printf("%s", kUsage); return 0; }
+  const std::string command = args[0];
+  if (command != "run" && command != "check") return usage_error("unknown command '" + command + "'");
+  if (args.size() < 2) return usage_error("missing SCENE.toml");
+
+  std::string scene_path = args[1];
+  std::vector<std::string> overrides;
+  sph::RunOptions opt;
+  opt.progress = progress_wanted();
+  bool have_out = false;
+  for (std::size_t i = 2; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&](const char* flag) -> std::string {
+      if (i + 1 >= args.size()) throw std::invalid_argument(std::string(flag) + " needs a value");
+      return args[++i];
+    };
+    try {
+      if (a == "--out") { opt.out_dir = value("--out"); have_out = true; }
+      else if (a == "--set") overrides.push_back(value("--set"));
+      else if (a == "--threads") opt.threads = std::stoi(value("--threads"));
+      else if (a == "--max-steps") opt.max_steps = std::stol(value("--max-steps"));
+      else if (a == "--restart") opt.restart = true;
+      else if (a == "--no-progress") opt.progress = false;
+      else return usage_error("unknown option '" + a + "'");
+    } catch (const std::invalid_argument& e) {
+      return usage_error(std::string("bad value: ") + e.what());
+    } catch (const std::out_of_range&) {
+      return usage_error("value out of range for " + a);
+    }
+  }
+  if (opt.threads < 0) return usage_error("--threads must be >= 0");
+
+  try {
+    sph::Scene scene = sph::load_scene(scene_path, overrides);
+    if (command == "check") {
+      const sph::BuiltParticles built = sph::build_particles(scene);
+      std::printf("%s: ok: %zu fluid + %zu boundary particles, dp = %g m, h = %g m, c0 = %g m/s\n", scene_path.c_str(),
+                  built.n_fluid, built.n_boundary, scene.dp, static_cast<double>(scene.physics.h),
+                  static_cast<double>(scene.physics.eos.c0));
+      return 0;
+    }
+    if (!have_out) return usage_error("run needs --out DIR");
+    sph::Simulation sim(std::move(scene), opt);
+    const int code = sim.run();
+    if (code == 3) std::fprintf(stderr, "sph: %s\n", sim.stats().status.c_str());
+    return code;
+  } catch (const sph::SceneError& e) {
+    std::fprintf(stderr, "sph: scene error: %s\n", e.what());
+    return 2;
+  } catch (const sph::IoError& e) {
+    std::fprintf(stderr, "sph: i/o error: %s\n", e.what());
+    return 5;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sph: error: %s\n", e.what());
+    return 6;
+  }
+}

@@ -1,0 +1,43 @@
+#pragma once
+// Structure-of-arrays particle store. Every per-particle field lives in one vector so that a cell
+// reorder, a removal, a checkpoint or (later) an MPI migration touches all fields through one list.
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "sph/core/types.hpp"
+
+namespace sph {
+
+struct ParticleStore {
+  std::vector<pos_t> x, z;          // position (m)
+  std::vector<real> vx, vz;         // velocity (m/s)
+  std::vector<real> rho;            // density (kg/m^3)
+  std::vector<real> mass;           // mass per unit width (kg/m)
+  std::vector<Kind> kind;
+  std::vector<std::uint16_t> body;  // index of the moving body a Moving particle belongs to
+  std::vector<std::uint32_t> id;    // stable identity across reorders, restarts and ranks
+
+  // Integrator state: the previous level (Verlet) or the start of the step (symplectic, predictor-corrector).
+  std::vector<pos_t> x0, z0;
+  std::vector<real> vx0, vz0, rho0;
+
+  // SPS sub-particle stress tau/rho (Dalrymple & Rogers 2006), symmetric 2x2.
+  std::vector<real> tau_xx, tau_xz, tau_zz;
+
+  std::size_t size() const { return x.size(); }
+  void resize(std::size_t n);
+  void push(pos_t px, pos_t pz, real m, real density, Kind k, std::uint16_t b = 0);
+
+  // New order: particle new_i takes the fields of old particle order[new_i]. Applied to every field.
+  void permute(const std::vector<std::uint32_t>& order);
+
+  // Calls f on every field vector (as a type-erased visitor), for permute, removal and I/O.
+  template <class F>
+  void for_each_field(F&& f) {
+    f(x); f(z); f(vx); f(vz); f(rho); f(mass); f(kind); f(body); f(id);
+    f(x0); f(z0); f(vx0); f(vz0); f(rho0); f(tau_xx); f(tau_xz); f(tau_zz);
+  }
+};
+
+}  // namespace sph

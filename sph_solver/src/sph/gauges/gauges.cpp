@@ -1,0 +1,59 @@
+#include "sph/gauges/gauges.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace sph {
+
+Gauges::Gauges(const Scene& scene) {
+  for (const auto& g : scene.gauges) series_.push_back({g, {}, {}, {}});
+}
+
+double Gauges::surface_level(const State& s, double x) {
+  const Scene& sc = *s.scene;
+  const double step = 0.25 * sc.dp;
+  double prev_z = NAN, prev_v = 0;
+  // Scan downwards from the top: the first crossing of 0.5 is the free surface (spray above is ignored
+  // only if it is thinner than half a kernel volume).
+  for (double z = sc.domain_max.z; z >= sc.domain_min.z; z -= step) {
+    const real v = sample_point(s.physics, s.grid, s.p, x, z).volume_sum;
+    if (v >= 0.5f) {
+      if (std::isnan(prev_z)) return z;
+      return z + (prev_z - z) * (v - 0.5) / (v - prev_v);
+    }
+    prev_z = z;
+    prev_v = v;
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+void Gauges::sample(const State& s) {
+  for (auto& g : series_) {
+    double v = NAN, vz = NAN;
+    switch (g.spec.kind) {
+      case GaugeSpec::Kind::Pressure:
+        v = sample_point(s.physics, s.grid, s.p, g.spec.position.x, g.spec.position.z).pressure;
+        break;
+      case GaugeSpec::Kind::Velocity: {
+        const PointSample ps = sample_point(s.physics, s.grid, s.p, g.spec.position.x, g.spec.position.z);
+        v = ps.vx;
+        vz = ps.vz;
+        break;
+      }
+      case GaugeSpec::Kind::Elevation: v = surface_level(s, g.spec.position.x); break;
+      case GaugeSpec::Kind::SurgeFront: {
+        double front = -std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < s.p.size(); ++i)
+          if (s.p.kind[i] == Kind::Fluid) front = std::max(front, s.p.x[i]);
+        v = front + 0.5 * s.scene->dp - g.spec.origin;  // the fluid edge is half a particle beyond the centre
+        break;
+      }
+    }
+    g.t.push_back(s.t);
+    g.value.push_back(v);
+    if (g.spec.kind == GaugeSpec::Kind::Velocity) g.value_z.push_back(vz);
+  }
+}
+
+}  // namespace sph

@@ -1,0 +1,249 @@
+#include "sph/physics/interaction.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sph/physics/artificial_viscosity_monaghan1992.hpp"
+#include "sph/physics/delta_sph_molteni2009.hpp"
+#include "sph/physics/density_diffusion_fourtakas2019.hpp"
+#include "sph/physics/laminar_viscosity_lo_shao2002.hpp"
+#include "sph/physics/sps_dalrymple_rogers2006.hpp"
+
+namespace sph {
+
+void Derivatives::resize(std::size_t n, bool xsph, bool sps) {
+  ax.resize(n); az.resize(n); drho.resize(n);
+  xsph_x.resize(xsph ? n : 0); xsph_z.resize(xsph ? n : 0);
+  tau_xx.resize(sps ? n : 0); tau_xz.resize(sps ? n : 0); tau_zz.resize(sps ? n : 0);
+}
+
+namespace {
+
+// Per-particle quantities the pair loop reads: float positions, P/rho^2, sound speed, tensile factor.
+template <class K>
+void prepare(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, PairScratch& s) {
+  const std::size_t n = p.size();
+  s.x.resize(n); s.z.resize(n); s.p_rho2.resize(n); s.cs.resize(n); s.fluid.resize(n);
+  if constexpr (K::tensile_correction) s.tensile.resize(n);
+  const pos_t x0 = grid.x_min(), z0 = grid.z_min();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    s.x[i] = static_cast<real>(p.x[i] - x0);
+    s.z[i] = static_cast<real>(p.z[i] - z0);
+    const real rho = p.rho[i];
+    const real pr = opt.eos.pressure(rho);
+    s.p_rho2[i] = pr / (rho * rho);
+    s.cs[i] = opt.eos.sound_speed(rho);
+    s.fluid[i] = p.kind[i] == Kind::Fluid;
+    if constexpr (K::tensile_correction) s.tensile[i] = s.p_rho2[i] * (pr > 0 ? 0.01f : -0.2f);
+  }
+}
+
+template <class K, class V, class D, bool Xsph>
+void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, PairScratch& s,
+              Derivatives& d) {
+  prepare<K>(opt, grid, p, s);
+  const K kernel(opt.h);
+  const real h = opt.h, eta2 = 0.01f * h * h, supp2 = 4 * h * h, tiny = 1e-12f * h * h;
+  const real c0 = opt.eos.c0;
+  const real dc = opt.delta * h * c0;
+  const real w_dp = kernel.w(opt.dp / h);
+
+  V visc{};
+  if constexpr (std::is_same_v<V, ArtificialViscosityMonaghan1992>) visc = {opt.alpha, h, eta2};
+  if constexpr (std::is_same_v<V, LaminarViscosityLoShao2002>) visc = {opt.nu, eta2};
+  if constexpr (std::is_same_v<V, SpsDalrympleRogers2006>) visc = {{opt.nu, eta2}, opt.sps_cs, opt.sps_ci, opt.dp};
+  D diff{};
+  if constexpr (std::is_same_v<D, DeltaSphMolteni2009>) diff = {dc, eta2};
+  if constexpr (std::is_same_v<D, DensityDiffusionFourtakas2019>) {
+    const real k = opt.eos.rho0 / opt.eos.B;
+    diff = {dc, eta2, opt.eos.rho0, opt.eos.gamma, opt.gx * k, opt.gz * k};
+  }
+
+  const real* __restrict xs = s.x.data();
+  const real* __restrict zs = s.z.data();
+  const real* __restrict vx = p.vx.data();
+  const real* __restrict vz = p.vz.data();
+  const real* __restrict rho = p.rho.data();
+  const real* __restrict mass = p.mass.data();
+  const real* __restrict prho2 = s.p_rho2.data();
+  const real* __restrict cs = s.cs.data();
+  const unsigned char* __restrict fluid = s.fluid.data();
+
+  real max_acc2 = 0, dt_cv = 1e30f;
+  const int ncx = grid.ncx(), ncz = grid.ncz();
+#pragma omp parallel for schedule(dynamic, 4) reduction(max : max_acc2) reduction(min : dt_cv)
+  for (int cx = 0; cx < ncx; ++cx) {
+    for (int cz = 0; cz < ncz; ++cz) {
+      CellRange nb[3];
+      const int nr = grid.neighbour_ranges(cx, cz, nb);
+      for (std::uint32_t i = grid.cell_begin(cx, cz); i < grid.cell_end(cx, cz); ++i) {
+        const real xi = xs[i], zi = zs[i], vxi = vx[i], vzi = vz[i], rhoi = rho[i], pi2 = prho2[i], ci = cs[i];
+        real ax = 0, az = 0, drho = 0, visc_max = 0, xsx = 0, xsz = 0;
+        real gxx = 0, gxz = 0, gzx = 0, gzz = 0;  // velocity gradient du/dx, du/dz, dw/dx, dw/dz
+        if (!fluid[i]) {
+          // Dynamic boundary particle: density from continuity with the fluid around it; no force.
+          for (int r = 0; r < nr; ++r)
+            for (std::uint32_t j = nb[r].begin; j < nb[r].end; ++j) {
+              const real rx = xi - xs[j], rz = zi - zs[j], r2 = rx * rx + rz * rz;
+              if (r2 >= supp2 || r2 < tiny || !fluid[j]) continue;
+              const real fac = kernel.fac(std::sqrt(r2) * kernel.inv_h);
+              drho += mass[j] * fac * ((vxi - vx[j]) * rx + (vzi - vz[j]) * rz);
+            }
+          d.ax[i] = 0; d.az[i] = 0; d.drho[i] = drho;
+          continue;
+        }
+        for (int r = 0; r < nr; ++r)
+          for (std::uint32_t j = nb[r].begin; j < nb[r].end; ++j) {
+            const real rx = xi - xs[j], rz = zi - zs[j], r2 = rx * rx + rz * rz;
+            if (r2 >= supp2 || r2 < tiny) continue;
+            const real q = std::sqrt(r2) * kernel.inv_h;
+            Pair pr{rx, rz, r2, kernel.fac(q), vxi - vx[j], vzi - vz[j], rhoi, rho[j], mass[j], ci, cs[j]};
+            const real gx = pr.fac * rx, gz = pr.fac * rz;
+            const real vdotr = pr.dvx * rx + pr.dvz * rz;
+            drho += pr.m_j * (pr.dvx * gx + pr.dvz * gz);
+            real pij = pi2 + prho2[j];
+            if constexpr (K::tensile_correction) {
+              const real f = kernel.w(q) / w_dp, f2 = f * f;
+              pij += (s.tensile[i] + s.tensile[j]) * f2 * f2;
+            }
+            visc.pair(pr, pij, ax, az);
+            ax -= pr.m_j * pij * gx;
+            az -= pr.m_j * pij * gz;
+            visc_max = std::max(visc_max, std::abs(h * vdotr / (r2 + eta2)));
+            if constexpr (D::active)
+              if (fluid[j]) drho += diff.pair(pr);
+            if constexpr (V::sps) {
+              const real vol = pr.m_j / pr.rho_j;
+              gxx -= vol * pr.dvx * gx; gxz -= vol * pr.dvx * gz;
+              gzx -= vol * pr.dvz * gx; gzz -= vol * pr.dvz * gz;
+              const real a = 1 / (rhoi * rhoi), b = 1 / (pr.rho_j * pr.rho_j);
+              const real txx = p.tau_xx[i] * a + p.tau_xx[j] * b;
+              const real txz = p.tau_xz[i] * a + p.tau_xz[j] * b;
+              const real tzz = p.tau_zz[i] * a + p.tau_zz[j] * b;
+              ax += pr.m_j * (txx * gx + txz * gz);
+              az += pr.m_j * (txz * gx + tzz * gz);
+            }
+            if constexpr (Xsph)
+              if (fluid[j]) {
+                const real wm = pr.m_j * kernel.w(q) / (0.5f * (rhoi + pr.rho_j));
+                xsx -= wm * pr.dvx;
+                xsz -= wm * pr.dvz;
+              }
+          }
+        ax += opt.gx;
+        az += opt.gz;
+        d.ax[i] = ax; d.az[i] = az; d.drho[i] = drho;
+        if constexpr (Xsph) { d.xsph_x[i] = opt.xsph_eps * xsx; d.xsph_z[i] = opt.xsph_eps * xsz; }
+        if constexpr (V::sps) {
+          const auto t = visc.stress(rhoi, gxx, gxz, gzx, gzz);
+          d.tau_xx[i] = t.xx; d.tau_xz[i] = t.xz; d.tau_zz[i] = t.zz;
+        }
+        max_acc2 = std::max(max_acc2, ax * ax + az * az);
+        dt_cv = std::min(dt_cv, h / (c0 + visc_max));
+      }
+    }
+  }
+  if constexpr (V::sps) {
+    // Boundary particles carry no SPS stress.
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (!fluid[i]) d.tau_xx[i] = d.tau_xz[i] = d.tau_zz[i] = 0;
+  }
+  d.max_acc = std::sqrt(max_acc2);
+  d.dt_cv = dt_cv;
+}
+
+template <class K, class V, class D>
+ForceFunction pick_xsph(bool xsph) {
+  return xsph ? &interact<K, V, D, true> : &interact<K, V, D, false>;
+}
+
+template <class K, class V>
+ForceFunction pick_diffusion(DiffusionKind d, bool xsph) {
+  switch (d) {
+    case DiffusionKind::Molteni2009: return pick_xsph<K, V, DeltaSphMolteni2009>(xsph);
+    case DiffusionKind::Fourtakas2019: return pick_xsph<K, V, DensityDiffusionFourtakas2019>(xsph);
+    case DiffusionKind::None: break;
+  }
+  return pick_xsph<K, V, NoDensityDiffusion>(xsph);
+}
+
+template <class K>
+ForceFunction pick_viscosity(const PhysicsOptions& o) {
+  const bool xsph = o.xsph_eps > 0;
+  switch (o.viscosity) {
+    case ViscosityKind::Laminar: return pick_diffusion<K, LaminarViscosityLoShao2002>(o.diffusion, xsph);
+    case ViscosityKind::LaminarSps: return pick_diffusion<K, SpsDalrympleRogers2006>(o.diffusion, xsph);
+    case ViscosityKind::Artificial: break;
+  }
+  return pick_diffusion<K, ArtificialViscosityMonaghan1992>(o.diffusion, xsph);
+}
+
+}  // namespace
+
+ForceFunction select_force_function(const PhysicsOptions& opt) {
+  return with_kernel(opt.kernel, opt.h, [&](auto k) { return pick_viscosity<decltype(k)>(opt); });
+}
+
+void shepard_filter(const PhysicsOptions& opt, const CellGrid& grid, ParticleStore& p) {
+  with_kernel(opt.kernel, opt.h, [&](auto kernel) {
+    std::vector<real> filtered(p.rho);
+    const real supp2 = 4 * opt.h * opt.h;
+    const real w0 = kernel.w(0);
+#pragma omp parallel for schedule(dynamic, 4)
+    for (int cx = 0; cx < grid.ncx(); ++cx)
+      for (int cz = 0; cz < grid.ncz(); ++cz) {
+        CellRange nb[3];
+        const int nr = grid.neighbour_ranges(cx, cz, nb);
+        for (std::uint32_t i = grid.cell_begin(cx, cz); i < grid.cell_end(cx, cz); ++i) {
+          if (p.kind[i] != Kind::Fluid) continue;
+          real num = p.mass[i] * w0, den = p.mass[i] / p.rho[i] * w0;
+          for (int r = 0; r < nr; ++r)
+            for (std::uint32_t j = nb[r].begin; j < nb[r].end; ++j) {
+              if (j == i || p.kind[j] != Kind::Fluid) continue;
+              const real rx = static_cast<real>(p.x[i] - p.x[j]), rz = static_cast<real>(p.z[i] - p.z[j]);
+              const real r2 = rx * rx + rz * rz;
+              if (r2 >= supp2) continue;
+              const real w = kernel.w(std::sqrt(r2) * kernel.inv_h);
+              num += p.mass[j] * w;
+              den += p.mass[j] / p.rho[j] * w;
+            }
+          filtered[i] = num / den;
+        }
+      }
+    p.rho.swap(filtered);
+    return 0;
+  });
+}
+
+PointSample sample_point(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, pos_t x, pos_t z) {
+  return with_kernel(opt.kernel, opt.h, [&](auto kernel) {
+    PointSample s;
+    const real supp2 = 4 * opt.h * opt.h;
+    const int cx = grid.cell_x(x), cz = grid.cell_z(z);
+    real psum = 0, uxs = 0, uzs = 0;
+    for (int dx = -1; dx <= 1; ++dx) {
+      const CellRange r = grid.column_range(cx + dx, cz - 1, cz + 1);
+      for (std::uint32_t j = r.begin; j < r.end; ++j) {
+        if (p.kind[j] != Kind::Fluid) continue;
+        const real rx = static_cast<real>(x - p.x[j]), rz = static_cast<real>(z - p.z[j]);
+        const real r2 = rx * rx + rz * rz;
+        if (r2 >= supp2) continue;
+        const real vw = p.mass[j] / p.rho[j] * kernel.w(std::sqrt(r2) * kernel.inv_h);
+        s.volume_sum += vw;
+        psum += vw * opt.eos.pressure(p.rho[j]);
+        uxs += vw * p.vx[j];
+        uzs += vw * p.vz[j];
+      }
+    }
+    if (s.volume_sum > 0) {
+      s.pressure = psum / s.volume_sum;
+      s.vx = uxs / s.volume_sum;
+      s.vz = uzs / s.volume_sum;
+    }
+    return s;
+  });
+}
+
+}  // namespace sph

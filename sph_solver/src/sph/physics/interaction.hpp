@@ -1,0 +1,64 @@
+#pragma once
+// The particle-interaction pass: continuity, momentum, viscosity, density diffusion, XSPH and the SPS
+// velocity gradient, in one sweep over neighbour pairs. The physics choices are template parameters
+// of the pass, so a scene pays only for the terms it uses; select_force_function picks the instance.
+#include <vector>
+
+#include "sph/core/cell_grid.hpp"
+#include "sph/core/particles.hpp"
+#include "sph/kernels/kernels.hpp"
+#include "sph/physics/tait_eos.hpp"
+
+namespace sph {
+
+enum class ViscosityKind { Artificial, Laminar, LaminarSps };
+enum class DiffusionKind { None, Molteni2009, Fourtakas2019 };
+
+inline constexpr const char* viscosity_names = "artificial, laminar, laminar_sps";
+inline constexpr const char* diffusion_names = "none, molteni2009, fourtakas2019";
+
+struct PhysicsOptions {
+  KernelKind kernel = KernelKind::Quadratic;
+  ViscosityKind viscosity = ViscosityKind::Artificial;
+  DiffusionKind diffusion = DiffusionKind::None;
+  real dp = 0, h = 0;
+  TaitEOS eos;
+  real gx = 0, gz = -9.81f;
+  real alpha = 0.01f;              // artificial viscosity
+  real nu = 1e-6f;                 // kinematic viscosity (laminar, laminar_sps)
+  real sps_cs = 0.12f, sps_ci = 0.0066f;
+  real delta = 0.1f;               // density diffusion coefficient
+  real xsph_eps = 0;               // XSPH (Monaghan 1989); 0 = off
+};
+
+struct Derivatives {
+  std::vector<real> ax, az, drho;
+  std::vector<real> xsph_x, xsph_z;            // XSPH velocity correction (only with xsph_eps > 0)
+  std::vector<real> tau_xx, tau_xz, tau_zz;    // SPS stress for the next evaluation
+  real max_acc = 0;                            // largest fluid |a| (m/s^2)
+  real dt_cv = 0;                              // min_i h / (c0 + max_j |h v_ij.r_ij / (r^2 + eta^2)|)
+  void resize(std::size_t n, bool xsph, bool sps);
+};
+
+// Per-evaluation float copies of what the pair loop reads, in cell order.
+struct PairScratch {
+  std::vector<real> x, z, p_rho2, cs, tensile;
+  std::vector<unsigned char> fluid;
+};
+
+using ForceFunction = void (*)(const PhysicsOptions&, const CellGrid&, const ParticleStore&, PairScratch&,
+                               Derivatives&);
+
+ForceFunction select_force_function(const PhysicsOptions& opt);
+
+// Shepard (zeroth-order) density filter over fluid particles: rho_i = sum m_j W_ij / sum (m_j/rho_j) W_ij.
+void shepard_filter(const PhysicsOptions& opt, const CellGrid& grid, ParticleStore& p);
+
+// Kernel interpolation at a point over fluid particles: returns sum_j (m_j/rho_j) W and fills the
+// Shepard-normalised pressure and velocity there (zero where no fluid is within the support).
+struct PointSample {
+  real volume_sum = 0, pressure = 0, vx = 0, vz = 0;
+};
+PointSample sample_point(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, pos_t x, pos_t z);
+
+}  // namespace sph

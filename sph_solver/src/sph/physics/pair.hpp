@@ -1,0 +1,16 @@
+#pragma once
+// What every pair term sees of one interacting pair i-j (i the particle being updated).
+#include "sph/core/types.hpp"
+
+namespace sph {
+
+struct Pair {
+  real rx, rz, r2;    // r_ij = x_i - x_j and its squared length
+  real fac;           // grad_i W_ij = r_ij * fac
+  real dvx, dvz;      // v_ij = v_i - v_j
+  real rho_i, rho_j;
+  real m_j;
+  real c_i, c_j;      // sound speeds
+};
+
+}  // namespace sph

@@ -1,0 +1,380 @@
+#include "sph/sim/simulation.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "sph/boundaries/geometry.hpp"
+#include "sph/io/checkpoint.hpp"
+#include "sph/io/hdf5_file.hpp"
+
+namespace sph {
+
+namespace {
+using clock_type = std::chrono::steady_clock;
+
+double seconds_since(clock_type::time_point t0) {
+  return std::chrono::duration<double>(clock_type::now() - t0).count();
+}
+
+const char* kernel_name(KernelKind k) {
+  return k == KernelKind::WendlandC2 ? "wendland_c2" : k == KernelKind::CubicSpline ? "cubic_spline" : "quadratic";
+}
+const char* viscosity_name(ViscosityKind v) {
+  return v == ViscosityKind::Laminar ? "laminar" : v == ViscosityKind::LaminarSps ? "laminar_sps" : "artificial";
+}
+const char* diffusion_name(DiffusionKind d) {
+  return d == DiffusionKind::Molteni2009 ? "molteni2009" : d == DiffusionKind::Fourtakas2019 ? "fourtakas2019" : "none";
+}
+}  // namespace
+
+Simulation::Simulation(Scene scene, RunOptions options)
+    : scene_(std::move(scene)), opt_(std::move(options)), gauges_(scene_), snapshots_(opt_.out_dir) {
+  if (opt_.threads > 0) omp_set_num_threads(opt_.threads);
+  state_.scene = &scene_;
+  state_.physics = scene_.physics;
+  state_.force = select_force_function(scene_.physics);
+  integrator_ = make_integrator(scene_.integrator, scene_.verlet_euler_every);
+  state_.bodies.resize(1);
+  for (const auto& w : scene_.walls)
+    if (w.motion.type != MotionSpec::Type::None) state_.bodies.push_back({w.motion, 0});
+}
+
+void Simulation::make_grid() {
+  // Cells exactly one kernel support (2h) wide, over the domain and every wall (with the travel of moving
+  // ones), so that a coarser dp never pushes wall layers out of the grid.
+  double x0 = scene_.domain_min.x, z0 = scene_.domain_min.z, x1 = scene_.domain_max.x, z1 = scene_.domain_max.z;
+  double travel = 0;
+  for (const Body& b : state_.bodies) travel = std::max(travel, std::abs(b.motion.amplitude) * 2);
+  for (std::size_t i = 0; i < state_.p.size(); ++i) {
+    if (state_.p.kind[i] == Kind::Fluid) continue;
+    const double pad = state_.p.kind[i] == Kind::Moving ? travel : 0;
+    x0 = std::min(x0, state_.p.x[i] - pad); x1 = std::max(x1, state_.p.x[i] + pad);
+    z0 = std::min(z0, state_.p.z[i] - pad); z1 = std::max(z1, state_.p.z[i] + pad);
+  }
+  const double margin = 2 * scene_.physics.h;
+  state_.grid = CellGrid(x0 - margin, z0 - margin, x1 + margin, z1 + margin, static_cast<real>(2 * scene_.physics.h));
+  state_.grid.set_fluid_bounds(scene_.domain_min.x, scene_.domain_min.z, scene_.domain_max.x, scene_.domain_max.z);
+}
+
+void Simulation::initialise() {
+  BuiltParticles built = build_particles(scene_);
+  state_.p = std::move(built.particles);
+  make_grid();
+  n_fluid0_ = built.n_fluid;
+  n_boundary_ = built.n_boundary;
+  stats_.initial_fluid_mass = fluid_mass();
+  state_.place_bodies(0);
+  state_.evaluate();
+  if (!state_.lost.empty())
+    throw SceneError(scene_.source + ": " + std::to_string(state_.lost.size()) +
+                     " particles start outside the domain; enlarge domain.min/max");
+  record_outputs(false);
+}
+
+double Simulation::fluid_mass() const {
+  double m = 0;
+  for (std::size_t i = 0; i < state_.p.size(); ++i)
+    if (state_.p.kind[i] == Kind::Fluid) m += state_.p.mass[i];
+  return m;
+}
+
+std::string Simulation::check_stability(double dt) {
+  const ParticleStore& p = state_.p;
+  const real rho0 = scene_.physics.eos.rho0;
+  const real lo = static_cast<real>(scene_.rho_min), hi = static_cast<real>(scene_.rho_max);
+  std::size_t bad = std::numeric_limits<std::size_t>::max();
+  real worst_dev = 0;
+  const std::size_t n = p.size();
+#pragma omp parallel
+  {
+    real dev_local = 0;
+    std::size_t bad_local = std::numeric_limits<std::size_t>::max();
+#pragma omp for schedule(static) nowait
+    for (std::size_t i = 0; i < n; ++i) {
+      if (p.kind[i] != Kind::Fluid) continue;
+      const bool finite = std::isfinite(p.x[i]) && std::isfinite(p.z[i]) && std::isfinite(p.vx[i]) &&
+                          std::isfinite(p.vz[i]) && std::isfinite(p.rho[i]);
+      if (!finite || p.rho[i] < lo || p.rho[i] > hi) bad_local = std::min(bad_local, i);
+      const real dev = std::abs(p.rho[i] / rho0 - 1);
+      dev_local = std::max(dev_local, dev);
+    }
+#pragma omp critical
+    {
+      bad = std::min(bad, bad_local);
+      worst_dev = std::max(worst_dev, dev_local);
+    }
+  }
+  stats_.max_density_deviation = std::max(stats_.max_density_deviation, static_cast<double>(worst_dev));
+  char msg[512];
+  auto where = [&](std::size_t i) {
+    char at[320];
+    std::snprintf(at, sizeof at, "step %ld (t = %.6g s), particle id %u at (%.4g, %.4g) m, rho = %.6g kg/m^3, v = (%.4g, %.4g) m/s",
+                  state_.step, state_.t, p.id[i], p.x[i], p.z[i], p.rho[i], p.vx[i], p.vz[i]);
+    return std::string(at);
+  };
+  if (bad != std::numeric_limits<std::size_t>::max()) {
+    const bool finite = std::isfinite(p.x[bad]) && std::isfinite(p.z[bad]) && std::isfinite(p.vx[bad]) &&
+                        std::isfinite(p.vz[bad]) && std::isfinite(p.rho[bad]);
+    if (!finite) return "unstable: non-finite value (NaN/inf) at " + where(bad);
+    std::snprintf(msg, sizeof msg, "unstable: density outside the band [%g, %g] kg/m^3 at ", scene_.rho_min, scene_.rho_max);
+    return std::string(msg) + where(bad);
+  }
+  const double floor = scene_.dt_floor_ratio * scene_.cfl * scene_.physics.h / scene_.physics.eos.c0;
+  if (dt < floor) {
+    std::snprintf(msg, sizeof msg, "unstable: time step %.3g s fell below the floor %.3g s (time.dt_floor_ratio = %g) at step %ld (t = %.6g s); largest fluid acceleration %.4g m/s^2",
+                  dt, floor, scene_.dt_floor_ratio, state_.step, state_.t, static_cast<double>(state_.d.max_acc));
+    return msg;
+  }
+  std::size_t fluid_left = 0;
+  for (std::size_t i = 0; i < n; ++i) fluid_left += p.kind[i] == Kind::Fluid;
+  if (fluid_left == 0) return "unstable: every fluid particle has left the domain";
+  return "";
+}
+
+void Simulation::record_outputs(bool final_step) {
+  const double eps = 1e-9 * std::max(1.0, scene_.t_end);
+  const bool sampled_now = !gauges_.empty() && !gauges_.series().front().t.empty() && gauges_.series().front().t.back() >= state_.t;
+  if (!gauges_.empty() && !sampled_now && (state_.t + eps >= sched_.next_gauge || final_step)) {
+    gauges_.sample(state_);
+    while (sched_.next_gauge <= state_.t + eps) sched_.next_gauge += std::max(scene_.gauge_interval, 1e-12);
+  }
+  const bool snap_due = scene_.snapshot_interval > 0 && state_.t + eps >= sched_.next_snapshot;
+  if (snap_due || (final_step && scene_.write_final_snapshot && (snapshots_.times().empty() || snapshots_.times().back() < state_.t))) {
+    snapshots_.write(state_);
+    if (scene_.snapshot_interval > 0)
+      while (sched_.next_snapshot <= state_.t + eps) sched_.next_snapshot += scene_.snapshot_interval;
+  }
+}
+
+void Simulation::write_checkpoint() {
+  const fs::path final_path = opt_.out_dir / "checkpoint.h5", tmp = opt_.out_dir / "checkpoint.h5.tmp";
+  {
+    H5File f = H5File::create(tmp.string());
+    f.attr("scene", scene_.resolved_toml);
+    f.attr("t", state_.t);
+    f.attr("step", static_cast<double>(state_.step));
+    f.attr("evaluations", static_cast<double>(state_.evaluations));
+    f.attr("next_gauge", sched_.next_gauge);
+    f.attr("next_snapshot", sched_.next_snapshot);
+    f.attr("next_checkpoint", sched_.next_checkpoint);
+    f.attr("dt_min", stats_.dt_min);
+    f.attr("dt_max", stats_.dt_max);
+    f.attr("max_density_deviation", stats_.max_density_deviation);
+    f.attr("initial_fluid_mass", stats_.initial_fluid_mass);
+    f.attr("wall_time", stats_.wall_time);
+    f.attr("restarts", static_cast<double>(stats_.restarts));
+    f.attr("n_fluid0", static_cast<double>(n_fluid0_));
+    f.attr("n_boundary", static_cast<double>(n_boundary_));
+    H5Group pg = f.group("particles");
+    save_particles(pg, state_.p);
+    // The derivatives of the stored state go too: recomputing them would use a later SPS stress.
+    H5Group dg = f.group("derivatives");
+    const Derivatives& d = state_.d;
+    dg.write("ax", d.ax); dg.write("az", d.az); dg.write("drho", d.drho);
+    dg.write("xsph_x", d.xsph_x); dg.write("xsph_z", d.xsph_z);
+    dg.attr("max_acc", static_cast<double>(d.max_acc));
+    dg.attr("dt_cv", static_cast<double>(d.dt_cv));
+    std::vector<double> disp;
+    for (const Body& b : state_.bodies) disp.push_back(b.disp);
+    f.write("body_displacement", disp);
+    H5Group lg = f.group("lost");
+    std::vector<std::uint32_t> ids;
+    std::vector<double> lx, lz;
+    std::vector<std::uint8_t> lk;
+    for (const auto& l : state_.lost) { ids.push_back(l.id); lx.push_back(l.x); lz.push_back(l.z); lk.push_back(static_cast<std::uint8_t>(l.kind)); }
+    lg.write("id", ids); lg.write("x", lx); lg.write("z", lz); lg.write("kind", lk);
+    H5Group gg = f.group("gauges");
+    for (const auto& s : gauges_.series()) {
+      H5Group g1 = gg.group(s.spec.name);
+      g1.write("t", s.t); g1.write("value", s.value); g1.write("value_z", s.value_z);
+    }
+    H5Group sg = f.group("snapshots");
+    std::vector<std::uint32_t> sizes(snapshots_.sizes().begin(), snapshots_.sizes().end());
+    sg.write("t", snapshots_.times());
+    sg.write("n", sizes);
+  }
+  commit_file(tmp, final_path);
+}
+
+void Simulation::read_checkpoint() {
+  const fs::path path = opt_.out_dir / "checkpoint.h5";
+  if (!fs::exists(path)) throw SceneError(path.string() + ": no checkpoint to restart from (run without --restart first)");
+  H5File f = H5File::open(path.string());
+  // The scene must be the one that wrote the checkpoint, except for its end time.
+  const Scene saved = parse_scene(f.attr_string("scene"), path.string() + " (stored scene)",
+                                  {"time.end=" + std::to_string(scene_.t_end)});
+  const Scene now = parse_scene(scene_.resolved_toml, scene_.source, {"time.end=" + std::to_string(scene_.t_end)});
+  if (saved.resolved_toml != now.resolved_toml)
+    throw SceneError(scene_.source + ": differs from the scene stored in " + path.string() +
+                     " (only time.end may change on restart)");
+  state_.p = load_particles(f.open_group("particles"));
+  make_grid();
+  state_.t = f.attr_double("t");
+  state_.step = static_cast<long>(f.attr_double("step"));
+  state_.evaluations = static_cast<long>(f.attr_double("evaluations"));
+  sched_ = {f.attr_double("next_gauge"), f.attr_double("next_snapshot"), f.attr_double("next_checkpoint")};
+  stats_.dt_min = f.attr_double("dt_min");
+  stats_.dt_max = f.attr_double("dt_max");
+  stats_.max_density_deviation = f.attr_double("max_density_deviation");
+  stats_.initial_fluid_mass = f.attr_double("initial_fluid_mass");
+  stats_.wall_time = f.attr_double("wall_time");
+  stats_.restarts = static_cast<long>(f.attr_double("restarts")) + 1;
+  n_fluid0_ = static_cast<std::size_t>(f.attr_double("n_fluid0"));
+  n_boundary_ = static_cast<std::size_t>(f.attr_double("n_boundary"));
+  const auto disp = f.read<double>("body_displacement");
+  for (std::size_t b = 0; b < state_.bodies.size() && b < disp.size(); ++b) state_.bodies[b].disp = disp[b];
+  const H5Group lg = f.open_group("lost");
+  const auto ids = lg.read<std::uint32_t>("id");
+  const auto lx = lg.read<double>("x"), lz = lg.read<double>("z");
+  const auto lk = lg.read<std::uint8_t>("kind");
+  for (std::size_t i = 0; i < ids.size(); ++i) state_.lost.push_back({ids[i], lx[i], lz[i], static_cast<Kind>(lk[i])});
+  const H5Group gg = f.open_group("gauges");
+  for (auto& s : gauges_.series()) {
+    const H5Group g1 = gg.open_group(s.spec.name);
+    s.t = g1.read<double>("t"); s.value = g1.read<double>("value"); s.value_z = g1.read<double>("value_z");
+  }
+  const H5Group sg = f.open_group("snapshots");
+  const auto st = sg.read<double>("t");
+  const auto sn = sg.read<std::uint32_t>("n");
+  snapshots_.restore(st, std::vector<std::size_t>(sn.begin(), sn.end()));
+  const H5Group dg = f.open_group("derivatives");
+  Derivatives& d = state_.d;
+  d.ax = dg.read<real>("ax"); d.az = dg.read<real>("az"); d.drho = dg.read<real>("drho");
+  d.xsph_x = dg.read<real>("xsph_x"); d.xsph_z = dg.read<real>("xsph_z");
+  d.max_acc = static_cast<real>(dg.attr_double("max_acc"));
+  d.dt_cv = static_cast<real>(dg.attr_double("dt_cv"));
+  restarted_from_ = path.string();
+  // The stored order is the cell order; this only rebuilds the cell starts.
+  state_.grid.sort(state_.p, state_.lost);
+}
+
+void Simulation::progress_line(double wall, bool final) const {
+  const double rate = steps_this_run_ / std::max(wall, 1e-9);
+  const double done = state_.t / scene_.t_end;
+  const double eta = done > 0 ? wall * (1 - done) / done : 0;
+  std::fprintf(stderr, "\r[sph] t = %.4g / %.4g s  step %ld  %.0f steps/s  ETA %.0f s   %s", state_.t, scene_.t_end,
+               state_.step, rate, final ? 0.0 : eta, final ? "\n" : "");
+  std::fflush(stderr);
+}
+
+void Simulation::write_summary(double wall_this_run) const {
+  std::size_t n_fluid = 0;
+  double max_speed = 0;
+  for (std::size_t i = 0; i < state_.p.size(); ++i)
+    if (state_.p.kind[i] == Kind::Fluid) {
+      ++n_fluid;
+      max_speed = std::max(max_speed, std::hypot(double(state_.p.vx[i]), double(state_.p.vz[i])));
+    }
+  double lost_fluid_mass = 0;
+  nlohmann::json lost = nlohmann::json::array();
+  for (const auto& l : state_.lost) {
+    if (l.kind == Kind::Fluid) lost_fluid_mass += scene_.physics.eos.rho0 * scene_.dp * scene_.dp;
+    if (lost.size() < 50) lost.push_back({{"id", l.id}, {"x", l.x}, {"z", l.z}});
+  }
+  const double m0 = stats_.initial_fluid_mass;
+  const double mass_error = m0 > 0 ? std::abs(fluid_mass() + lost_fluid_mass - m0) / m0 : 0;
+  nlohmann::json j = {
+      {"status", stats_.status},
+      {"scene", scene_.name},
+      {"scene_file", scene_.source},
+      {"solver_version", SPH_VERSION},
+      {"particles", state_.p.size()},
+      {"fluid_particles", n_fluid},
+      {"boundary_particles", n_boundary_},
+      {"steps", state_.step},
+      {"force_evaluations", state_.evaluations},
+      {"sim_time_s", state_.t},
+      {"wall_time_s", stats_.wall_time},
+      {"wall_time_this_run_s", wall_this_run},
+      {"time_loop_wall_s", loop_wall_},
+      // Throughput of the time loop alone (set-up and the final writes excluded).
+      {"particle_steps_per_s", loop_wall_ > 0 ? static_cast<double>(state_.p.size()) * steps_this_run_ / loop_wall_ : 0.0},
+      {"mass_error", mass_error},
+      {"max_density_deviation", stats_.max_density_deviation},
+      {"particles_lost", state_.lost.size()},
+      {"final_max_speed", max_speed},
+      {"lost", lost},
+      {"threads", omp_get_max_threads()},
+      {"ranks", 1},
+      {"restarts", stats_.restarts},
+      {"restarted_from", restarted_from_},
+      {"dp", scene_.dp},
+      {"h", scene_.physics.h},
+      {"c0", scene_.physics.eos.c0},
+      {"dt_min", stats_.dt_min < 1e299 ? stats_.dt_min : 0.0},
+      {"dt_max", stats_.dt_max},
+      {"cfl", scene_.cfl},
+      {"integrator", integrator_->name()},
+      {"kernel", kernel_name(scene_.physics.kernel)},
+      {"viscosity", viscosity_name(scene_.physics.viscosity)},
+      {"density_diffusion", diffusion_name(scene_.physics.diffusion)},
+      {"outputs", {{"gauges", gauges_.empty() ? "" : "gauges.h5"}, {"snapshots", snapshots_.count()},
+                   {"xdmf", snapshots_.count() ? "particles.xdmf" : ""}}},
+  };
+  write_json(opt_.out_dir / "summary.json", j);
+}
+
+int Simulation::run() {
+  const auto t0 = clock_type::now();
+  fs::create_directories(opt_.out_dir);
+  if (opt_.restart) read_checkpoint();
+  else initialise();
+  const auto t_loop = clock_type::now();
+
+  int code = 0;
+  double last_checkpoint_wall = 0, last_progress = -1;
+  const double t_end = scene_.t_end;
+  const real h = scene_.physics.h;
+  while (state_.t < t_end * (1 - 1e-12)) {
+    const double dt_force = state_.d.max_acc > 0 ? std::sqrt(h / state_.d.max_acc) : 1e30;
+    const double dt_stable = scene_.cfl * std::min<double>(dt_force, state_.d.dt_cv);
+    const double dt = std::min(dt_stable, t_end - state_.t);
+    integrator_->step(state_, dt);
+    state_.t += dt;
+    ++state_.step;
+    ++steps_this_run_;
+    stats_.dt_min = std::min(stats_.dt_min, dt_stable);
+    stats_.dt_max = std::max(stats_.dt_max, dt_stable);
+    if (std::string why = check_stability(dt_stable); !why.empty()) {
+      stats_.status = why;
+      code = 3;
+      break;
+    }
+    record_outputs(false);
+    const double wall = seconds_since(t0);
+    const bool ckpt_sim = scene_.checkpoint_interval > 0 && state_.t >= sched_.next_checkpoint;
+    const bool ckpt_wall = scene_.checkpoint_wall_interval > 0 && wall - last_checkpoint_wall >= scene_.checkpoint_wall_interval;
+    if (ckpt_sim || ckpt_wall) {
+      if (scene_.checkpoint_interval > 0)
+        while (sched_.next_checkpoint <= state_.t) sched_.next_checkpoint += scene_.checkpoint_interval;
+      write_checkpoint();
+      last_checkpoint_wall = wall;
+    }
+    if (opt_.progress && wall - last_progress >= 0.5) {
+      progress_line(wall, false);
+      last_progress = wall;
+    }
+    if (opt_.max_steps > 0 && steps_this_run_ >= opt_.max_steps && state_.t < t_end * (1 - 1e-12)) {
+      stats_.status = "interrupted: stopped after " + std::to_string(steps_this_run_) + " steps (--max-steps); restart with --restart";
+      code = 4;
+      break;
+    }
+  }
+  const double wall = seconds_since(t0);
+  loop_wall_ = seconds_since(t_loop);
+  stats_.wall_time += wall;
+  if (code == 0) record_outputs(true);
+  if (code != 3) write_checkpoint();
+  if (!gauges_.empty()) write_gauges(opt_.out_dir / "gauges.h5", gauges_.series());
+  if (opt_.progress) progress_line(wall, true);
+  write_summary(wall);
+  return code;
+}
+
+}  // namespace sph

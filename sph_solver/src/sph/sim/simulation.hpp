@@ -1,0 +1,73 @@
+#pragma once
+// One SPH run: particles from the scene, the time loop, stability watch, gauges, snapshots,
+// checkpoints and summary.json.
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "sph/gauges/gauges.hpp"
+#include "sph/integrators/integrator.hpp"
+#include "sph/io/outputs.hpp"
+#include "sph/scene/scene.hpp"
+#include "sph/sim/state.hpp"
+
+namespace sph {
+
+struct RunOptions {
+  std::filesystem::path out_dir;
+  int threads = 0;        // 0: OpenMP default
+  bool restart = false;   // continue from out_dir/checkpoint.h5
+  bool progress = false;  // terminal progress line
+  long max_steps = 0;     // stop (as if interrupted) after this many steps; 0 = no limit. For tests.
+};
+
+struct RunStats {
+  double dt_min = 1e300, dt_max = 0;
+  double max_density_deviation = 0;  // max |rho/rho0 - 1| over fluid particles and steps
+  double initial_fluid_mass = 0;
+  double wall_time = 0;              // accumulated over restarts
+  long restarts = 0;
+  std::string status = "ok";
+};
+
+struct Schedule {
+  double next_gauge = 0, next_snapshot = 0, next_checkpoint = 0;
+};
+
+class Simulation {
+ public:
+  Simulation(Scene scene, RunOptions options);
+  // Runs to time.end (or max_steps); returns the process exit code: 0 finished, 3 stopped unstable,
+  // 4 interrupted by max_steps (checkpoint written).
+  int run();
+
+  const State& state() const { return state_; }
+  const RunStats& stats() const { return stats_; }
+  const Gauges& gauges() const { return gauges_; }
+
+ private:
+  void initialise();
+  void make_grid();
+  std::string check_stability(double dt);
+  void record_outputs(bool force_all);
+  void write_checkpoint();
+  void read_checkpoint();
+  void write_summary(double wall_this_run) const;
+  void progress_line(double wall, bool final) const;
+  double fluid_mass() const;
+
+  Scene scene_;
+  RunOptions opt_;
+  State state_;
+  std::unique_ptr<Integrator> integrator_;
+  Gauges gauges_;
+  SnapshotWriter snapshots_;
+  RunStats stats_;
+  Schedule sched_;
+  std::size_t n_fluid0_ = 0, n_boundary_ = 0;
+  long steps_this_run_ = 0;
+  double loop_wall_ = 0;
+  std::string restarted_from_;
+};
+
+}  // namespace sph

@@ -1,0 +1,136 @@
+// Pair terms: momentum conservation (antisymmetric pair forces) for every physics combination,
+// volume-weighted conservation of the delta-SPH term, and the hydrostatic neutrality of Fourtakas et al.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "sph/physics/interaction.hpp"
+
+using namespace sph;
+
+namespace {
+
+struct Cloud {
+  ParticleStore p;
+  CellGrid grid;
+  PhysicsOptions opt;
+};
+
+Cloud random_cloud(KernelKind k, ViscosityKind v, DiffusionKind d, real xsph, unsigned seed) {
+  Cloud c;
+  c.opt.kernel = k; c.opt.viscosity = v; c.opt.diffusion = d; c.opt.xsph_eps = xsph;
+  c.opt.dp = 0.02f; c.opt.h = 1.3f * c.opt.dp;
+  c.opt.eos = TaitEOS(1000, 30, 7);
+  c.opt.gx = 0; c.opt.gz = 0;  // momentum is conserved only without the external force
+  c.opt.nu = 1e-3f;            // large, so the viscous terms matter in the balance
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  std::normal_distribution<double> vel(0, 0.5), rho(1000, 5);
+  for (int i = 0; i < 30; ++i)
+    for (int j = 0; j < 20; ++j)
+      c.p.push((i + 0.5 + jitter(rng)) * c.opt.dp, (j + 0.5 + jitter(rng)) * c.opt.dp, 0.4f, static_cast<real>(rho(rng)), Kind::Fluid);
+  for (std::size_t i = 0; i < c.p.size(); ++i) {
+    c.p.vx[i] = static_cast<real>(vel(rng));
+    c.p.vz[i] = static_cast<real>(vel(rng));
+    c.p.tau_xx[i] = static_cast<real>(vel(rng));
+    c.p.tau_xz[i] = static_cast<real>(vel(rng));
+    c.p.tau_zz[i] = static_cast<real>(vel(rng));
+  }
+  c.grid = CellGrid(-0.05, -0.05, 0.65, 0.45, 2 * c.opt.h);
+  std::vector<LostParticle> lost;
+  c.grid.sort(c.p, lost);
+  return c;
+}
+
+Derivatives evaluate(Cloud& c) {
+  Derivatives d;
+  PairScratch s;
+  d.resize(c.p.size(), c.opt.xsph_eps > 0, c.opt.viscosity == ViscosityKind::LaminarSps);
+  select_force_function(c.opt)(c.opt, c.grid, c.p, s, d);
+  return d;
+}
+
+}  // namespace
+
+class PairForces : public ::testing::TestWithParam<std::tuple<KernelKind, ViscosityKind, DiffusionKind>> {};
+
+TEST_P(PairForces, ConserveLinearMomentum) {
+  const auto [k, v, d] = GetParam();
+  Cloud c = random_cloud(k, v, d, 0.5f, 7);
+  const Derivatives der = evaluate(c);
+  double px = 0, pz = 0, scale = 0;
+  for (std::size_t i = 0; i < c.p.size(); ++i) {
+    px += c.p.mass[i] * der.ax[i];
+    pz += c.p.mass[i] * der.az[i];
+    scale += c.p.mass[i] * std::hypot(der.ax[i], der.az[i]);
+  }
+  ASSERT_GT(scale, 0);
+  EXPECT_LT(std::abs(px) / scale, 2e-5);
+  EXPECT_LT(std::abs(pz) / scale, 2e-5);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllPhysics, PairForces,
+    ::testing::Combine(::testing::Values(KernelKind::Quadratic, KernelKind::WendlandC2, KernelKind::CubicSpline),
+                       ::testing::Values(ViscosityKind::Artificial, ViscosityKind::Laminar, ViscosityKind::LaminarSps),
+                       ::testing::Values(DiffusionKind::None, DiffusionKind::Molteni2009, DiffusionKind::Fourtakas2019)));
+
+TEST(DensityDiffusion, MolteniConservesVolumeWeightedDensity) {
+  Cloud c = random_cloud(KernelKind::Quadratic, ViscosityKind::Artificial, DiffusionKind::Molteni2009, 0, 3);
+  for (std::size_t i = 0; i < c.p.size(); ++i) c.p.vx[i] = c.p.vz[i] = 0;  // leaves only the diffusion term
+  const Derivatives d = evaluate(c);
+  double sum = 0, scale = 0;
+  for (std::size_t i = 0; i < c.p.size(); ++i) {
+    sum += c.p.mass[i] / c.p.rho[i] * d.drho[i];
+    scale += c.p.mass[i] / c.p.rho[i] * std::abs(d.drho[i]);
+  }
+  ASSERT_GT(scale, 0);
+  EXPECT_LT(std::abs(sum) / scale, 1e-5);
+}
+
+TEST(DensityDiffusion, FourtakasIsNeutralInHydrostaticWater) {
+  // A lattice with hydrostatic density: where the kernel is truncated (the bottom and free surface of
+  // the block) the Molteni term diffuses the vertical density gradient; the Fourtakas term must not.
+  auto interior_rate = [](DiffusionKind kind) {
+    Cloud c;
+    c.opt.kernel = KernelKind::Quadratic; c.opt.diffusion = kind;
+    c.opt.dp = 0.02f; c.opt.h = 1.3f * c.opt.dp;
+    const double depth = 0.6;
+    c.opt.eos = TaitEOS(1000, static_cast<real>(20 * std::sqrt(9.81 * depth)), 7);
+    for (int i = 0; i < 20; ++i)
+      for (int j = 0; j < 30; ++j) {
+        const double z = (j + 0.5) * c.opt.dp;
+        const real rho = c.opt.eos.density(static_cast<real>(1000 * 9.81 * (depth - z)));
+        c.p.push((i + 0.5) * c.opt.dp, z, static_cast<real>(rho * c.opt.dp * c.opt.dp), rho, Kind::Fluid);
+      }
+    c.grid = CellGrid(-0.05, -0.05, 0.45, 0.65, 2 * c.opt.h);
+    std::vector<LostParticle> lost;
+    c.grid.sort(c.p, lost);
+    const Derivatives d = evaluate(c);
+    double worst = 0;
+    for (std::size_t i = 0; i < c.p.size(); ++i)
+      worst = std::max(worst, double(std::abs(d.drho[i])));
+    return worst;
+  };
+  const double molteni = interior_rate(DiffusionKind::Molteni2009);
+  const double fourtakas = interior_rate(DiffusionKind::Fourtakas2019);
+  EXPECT_GT(molteni, 1.0);  // kg/m^3/s: the hydrostatic gradient is diffused at the block's edges
+  // What remains is the method's own linearisation about rho0, of order gamma g depth / c0^2 (1.75 % here).
+  EXPECT_LT(fourtakas, 0.03 * molteni);
+}
+
+TEST(Viscosity, ArtificialOnlyActsOnApproachingPairs) {
+  Cloud c = random_cloud(KernelKind::WendlandC2, ViscosityKind::Artificial, DiffusionKind::None, 0, 5);
+  c.opt.alpha = 0;
+  const Derivatives inviscid = evaluate(c);
+  c.opt.alpha = 0.1f;
+  const Derivatives viscous = evaluate(c);
+  // Viscosity removes kinetic energy: sum m v.a is lower with it.
+  double p0 = 0, p1 = 0;
+  for (std::size_t i = 0; i < c.p.size(); ++i) {
+    p0 += c.p.mass[i] * (c.p.vx[i] * inviscid.ax[i] + c.p.vz[i] * inviscid.az[i]);
+    p1 += c.p.mass[i] * (c.p.vx[i] * viscous.ax[i] + c.p.vz[i] * viscous.az[i]);
+  }
+  EXPECT_LT(p1, p0);
+}

@@ -1,0 +1,82 @@
+// Checkpoint and restart: a run stopped and restarted matches the uninterrupted run bit for bit
+// (same binary; the per-particle sums do not depend on the thread count).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "sph/scene/scene.hpp"
+#include "sph/sim/simulation.hpp"
+
+using namespace sph;
+namespace fs = std::filesystem;
+
+namespace {
+
+Scene tiny_dam_break(const std::string& integrator) {
+  return load_scene(std::string(SPH_SCENES_DIR) + "/dam_break.toml",
+                    {"resolution.dp=0.04", "time.end=0.05", "time.integrator=" + integrator,
+                     "output.snapshot_interval=0", "output.final_snapshot=false"});
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("sph_restart_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+}  // namespace
+
+class Restart : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Restart, MatchesUninterruptedRunBitForBit) {
+  const std::string integ = GetParam();
+  const fs::path a = scratch("straight_" + integ), b = scratch("split_" + integ);
+
+  Simulation straight(tiny_dam_break(integ), RunOptions{a, 2});
+  ASSERT_EQ(straight.run(), 0);
+
+  RunOptions first{b, 1};
+  first.max_steps = 37;  // an odd count, so a Verlet restart lands between its Euler steps
+  Simulation part1(tiny_dam_break(integ), first);
+  ASSERT_EQ(part1.run(), 4);
+  RunOptions second{b, 2};
+  second.restart = true;
+  Simulation part2(tiny_dam_break(integ), second);
+  ASSERT_EQ(part2.run(), 0);
+
+  const ParticleStore& p = straight.state().p;
+  const ParticleStore& q = part2.state().p;
+  ASSERT_EQ(straight.state().step, part2.state().step);
+  ASSERT_EQ(p.size(), q.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    ASSERT_EQ(p.id[i], q.id[i]);
+    ASSERT_EQ(p.x[i], q.x[i]) << "particle " << i;
+    ASSERT_EQ(p.z[i], q.z[i]);
+    ASSERT_EQ(p.vx[i], q.vx[i]);
+    ASSERT_EQ(p.rho[i], q.rho[i]);
+  }
+  const auto& g1 = straight.gauges().series().front();
+  const auto& g2 = part2.gauges().series().front();
+  EXPECT_EQ(g1.t, g2.t);
+  EXPECT_EQ(g1.value, g2.value);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(Restart, RefusesAChangedScene) {
+  const fs::path d = scratch("changed");
+  RunOptions o{d, 1};
+  o.max_steps = 5;
+  Simulation s1(tiny_dam_break("verlet"), o);
+  ASSERT_EQ(s1.run(), 4);
+  Scene changed = load_scene(std::string(SPH_SCENES_DIR) + "/dam_break.toml",
+                             {"resolution.dp=0.04", "time.end=0.05", "time.integrator=verlet", "physics.alpha=0.2",
+                              "output.snapshot_interval=0", "output.final_snapshot=false"});
+  RunOptions r{d, 1};
+  r.restart = true;
+  Simulation s2(std::move(changed), r);
+  EXPECT_THROW(s2.run(), SceneError);
+  fs::remove_all(d);
+}
+
+INSTANTIATE_TEST_SUITE_P(Integrators, Restart, ::testing::Values("verlet", "symplectic", "predictor_corrector"));

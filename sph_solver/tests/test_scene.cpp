@@ -1,0 +1,112 @@
+// Scene validation: each kind of bad input is one clear error naming the key; overrides apply.
+#include <gtest/gtest.h>
+
+#include "sph/boundaries/geometry.hpp"
+#include "sph/scene/scene.hpp"
+
+using namespace sph;
+
+namespace {
+
+const char* kBase = R"(
+[domain]
+min = [-0.2, -0.2]
+max = [2.2, 1.5]
+[resolution]
+dp = 0.05
+[time]
+end = 0.1
+[[fluid]]
+min = [0.0, 0.0]
+max = [0.5, 1.0]
+[[wall]]
+shape = "tank"
+min = [0.0, 0.0]
+max = [2.0, 1.4]
+)";
+
+std::string error_of(const std::string& text, std::vector<std::string> overrides = {}) {
+  try {
+    parse_scene(text, "test.toml", overrides);
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+::testing::AssertionResult mentions(const std::string& msg, const std::string& what) {
+  if (msg.find(what) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "message \"" << msg << "\" does not mention \"" << what << "\"";
+}
+
+}  // namespace
+
+TEST(Scene, BaseSceneIsValidAndBuilds) {
+  const Scene s = parse_scene(kBase, "test.toml");
+  EXPECT_DOUBLE_EQ(s.dp, 0.05);
+  EXPECT_NEAR(s.physics.h, 0.065, 1e-6);
+  EXPECT_NEAR(s.physics.eos.c0, 20 * std::sqrt(9.81 * 1.0), 1e-3);
+  const BuiltParticles b = build_particles(s);
+  EXPECT_EQ(b.n_fluid, 10u * 20u);
+  EXPECT_GT(b.n_boundary, 0u);
+}
+
+TEST(Scene, UnknownKeyIsNamedWithTheValidOnes) {
+  const std::string m = error_of(std::string(kBase) + "[physics]\nkernal = \"quadratic\"\n");
+  EXPECT_TRUE(mentions(m, "physics.kernal"));
+  EXPECT_TRUE(mentions(m, "unknown key"));
+  EXPECT_TRUE(mentions(m, "kernel"));
+}
+
+TEST(Scene, WrongTypeAndUnitsAreRejected) {
+  EXPECT_TRUE(mentions(error_of(kBase, {"resolution.dp=\"0.05 m\""}), "resolution.dp"));
+  EXPECT_TRUE(mentions(error_of(kBase, {"resolution.dp=\"0.05 m\""}), "without units"));
+  EXPECT_TRUE(mentions(error_of(kBase, {"time.integrator=7"}), "time.integrator"));
+  EXPECT_TRUE(mentions(error_of(kBase, {"physics.kernel=gaussian"}), "wendland_c2"));
+}
+
+TEST(Scene, ZeroOrNegativeSizesAreRejected) {
+  EXPECT_TRUE(mentions(error_of(kBase, {"resolution.dp=0"}), "resolution.dp"));
+  EXPECT_TRUE(mentions(error_of(kBase, {"resolution.dp=-0.01"}), "too small"));
+  EXPECT_TRUE(mentions(error_of(kBase, {"time.end=0"}), "time.end"));
+  EXPECT_TRUE(mentions(error_of(kBase, {"fluid=[{min=[0.0,0.0], max=[0.0,1.0]}]"}), "fluid[0].max"));
+}
+
+TEST(Scene, FluidOutsideTheDomainIsRejected) {
+  EXPECT_TRUE(mentions(error_of(kBase, {"fluid=[{min=[0.0,0.0], max=[3.0,1.0]}]"}), "outside the domain"));
+}
+
+TEST(Scene, SoundSpeedBelowTenTimesTheFlowSpeedIsRejected) {
+  const std::string m = error_of(kBase, {"physics.c0=20"});
+  EXPECT_TRUE(mentions(m, "physics.c0"));
+  EXPECT_TRUE(mentions(m, "10 x the expected flow speed"));
+}
+
+TEST(Scene, SelfIntersectingPolygonIsRejected) {
+  const std::string m = error_of(kBase, {"fluid=[{polygon=[[0.0,0.0],[2.0,1.0],[2.0,0.0],[0.0,1.5]]}]"});
+  EXPECT_TRUE(mentions(m, "cross"));
+}
+
+TEST(Scene, MissingRequiredValueIsNamed) {
+  std::string text = kBase;
+  text.replace(text.find("dp = 0.05"), 9, "h_factor = 1.3");
+  EXPECT_TRUE(mentions(error_of(text), "resolution.dp"));
+}
+
+TEST(Scene, InvalidTomlReportsTheLine) {
+  EXPECT_TRUE(mentions(error_of("[domain\nmin = 1"), "test.toml:1"));
+}
+
+TEST(Scene, OverridesChangeValues) {
+  const Scene s = parse_scene(kBase, "test.toml", {"resolution.dp=0.025", "physics.kernel=wendland_c2", "time.end=0.3"});
+  EXPECT_DOUBLE_EQ(s.dp, 0.025);
+  EXPECT_EQ(s.physics.kernel, KernelKind::WendlandC2);
+  EXPECT_DOUBLE_EQ(s.t_end, 0.3);
+}
+
+TEST(Scene, ShippedScenesAreValid) {
+  for (const char* name : {"still_tank.toml", "dam_break.toml", "dam_break_dualsphysics.toml"}) {
+    SCOPED_TRACE(name);
+    EXPECT_NO_THROW(load_scene(std::string(SPH_SCENES_DIR) + "/" + name));
+  }
+}

@@ -1,0 +1,177 @@
+"""Far field: scene validation, theory choice, mesh and case building, and one tiny real interFoam run."""
+from __future__ import annotations
+
+import copy
+import os
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile
+
+from coupling.coupling_file import SCHEMA, read_coupling
+from foam_cases.wave_flume import build_case, choose_theory, wavelength
+from workflows.far_field import DEFAULT_SCENE, FarFieldError, SceneError, load_scene, run_far_field, validate_scene
+from workflows.far_field_scene import plan
+from workflows.toolchain import ToolchainError
+
+TINY = Path(__file__).parent / "data" / "far_field" / "tiny.toml"
+
+
+def scene(**overrides) -> dict:
+    """The default scene with dotted-key overrides, as the CLI's --set applies them."""
+    s = copy.deepcopy(load_scene(DEFAULT_SCENE))
+    for dotted, value in overrides.items():
+        section, key = dotted.split("__")
+        s.setdefault(section, {})[key] = value
+    return s
+
+
+def test_default_scene_is_valid():
+    validate_scene(scene())
+
+
+@pytest.mark.parametrize("overrides, match", [
+    ({"wave__depth": -1.0}, r"wave\.depth = -1\.0 is not valid: expected a depth in m > 0"),
+    ({"wave__theory": "Airy"}, r"wave\.theory = 'Airy' is not valid"),
+    ({"wave__colour": 1}, r"unknown key wave\.colour; valid keys in \[wave\]"),
+    ({"resolution__dp": 0.5}, r"mesh\.cells_per_height = 2\.00 \(from resolution\.dp\) does not resolve the wave"),
+    ({"mesh__cells_per_wavelength": 12}, r"mesh\.cells_per_wavelength = 12\.00 does not resolve the wave"),
+    ({"flume__x_c": 10.0}, r"flume\.x_c = 10\.00 m is inside the generation region"),
+    ({"flume__working_length": 65.0}, r"flume\.x_c = 59\.82 m is inside the absorption region"),
+    ({"flume__working_length": 120.0, "flume__gauges": {"far": 130.0}},
+     r"flume\.gauges\.far = 130\.0 m lies in the absorbing beach"),
+    ({"time__sample_interval": 0.2}, r"time\.sample_interval = 0\.2 s is coarser than T/50"),
+    ({"wave__height": 9.0}, r"wave\.height = 9\.0 m breaks"),
+    ({"wave__theory": "irregular"}, r"wave\.theory = \"irregular\" needs wave\.spectrum"),
+    ({"checks__accept": ["everything"]}, r"checks\.accept = \['everything'\] is not valid"),
+])
+def test_bad_scene_values_are_named(overrides, match):
+    with pytest.raises(SceneError, match=match):
+        validate_scene(scene(**overrides))
+
+
+def test_missing_required_key_is_named():
+    s = scene()
+    del s["time"]["end"]
+    with pytest.raises(SceneError, match=r"missing time\.end"):
+        validate_scene(s)
+
+
+def test_auto_theory_follows_depth_and_steepness():
+    assert choose_theory(2.0, 4.0, 10.0).theory == "StokesII"     # steep (H/L = 0.081): StokesV only by name
+    assert choose_theory(2.0, 7.0, 10.0).theory == "StokesII"
+    assert choose_theory(0.2, 7.0, 10.0).theory == "StokesI"      # H/L = 0.003
+    assert choose_theory(1.0, 12.0, 5.0).theory == "cnoidal"      # Ursell number > 26
+    p = plan(scene())
+    assert p.flume.wave.theory == "StokesII" and p.theory_reason.startswith("auto:")
+
+
+def test_mesh_scales_from_dp_and_puts_x_c_on_a_cell_centre():
+    fine, coarse = plan(scene(resolution__dp=0.1)), plan(scene(resolution__dp=0.2))
+    assert fine.cells_per_height == pytest.approx(10) and fine.cells_per_wavelength == pytest.approx(60)
+    assert coarse.cells_per_height == pytest.approx(5)
+    mesh = fine.flume.mesh()
+    centres = mesh.x.centres()
+    assert np.min(np.abs(centres - fine.flume.x_c)) < 1e-9
+    assert np.min(np.abs(mesh.z.faces() - 10.0)) < 1e-9    # still water on a face: setFields is exact
+    band = mesh.z.sizes()[(mesh.z.centres() > 9.0) & (mesh.z.centres() < 11.0)]
+    assert np.allclose(band, 2.0 / 10)
+    sizes = mesh.x.sizes()
+    assert sizes[-1] == pytest.approx(wavelength(7.0, 10.0) / 4, rel=0.1)   # beach ends at L/4 cells
+    assert np.all(sizes[1:] / sizes[:-1] < 1.2)                                # gradual: no reflecting jump
+
+
+def test_case_dictionaries_are_written_from_the_scene(tmp_path):
+    p = plan(scene(numerics__time_scheme="Euler", numerics__ranks=2, wave__theory="StokesV",
+                   flume__gauges={"g_near": 30.0}))
+    layout = build_case(p.flume, tmp_path / "case")
+    read = lambda rel: ParsedParameterFile(str(tmp_path / "case" / rel))
+    inlet = read("constant/waveProperties")["inlet"]
+    assert inlet["waveModel"] == "StokesV" and inlet["waveHeight"] == 2.0 and inlet["wavePeriod"] == 7.0
+    assert read("system/fvSchemes")["ddtSchemes"]["default"] == "Euler"
+    assert read("system/fvSolution")["solvers"]["alpha.water"]["nAlphaSubCycles"] == 3
+    assert read("system/decomposeParDict")["numberOfSubdomains"] == 2
+    control = read("system/controlDict")
+    assert control["functions"]["coupling"]["writeInterval"] == pytest.approx(0.14)
+    nz = len(layout.z_faces) - 1
+    assert len(control["functions"]["coupling"]["probeLocations"]) == nz
+    assert len(control["functions"]["gauges"]["probeLocations"]) == nz * len(layout.gauges)
+    assert set(layout.gauges) == {"x_c", "refl_1", "refl_2", "g_near"}
+
+
+def test_irregular_spectrum_reaches_wave_properties(tmp_path):
+    s = scene(wave__theory="irregular",
+              wave__spectrum={"periods": [6.0, 7.0, 8.0], "heights": [0.5, 1.0, 0.5], "phases": [0.0, 1.0, 2.0]})
+    build_case(plan(s).flume, tmp_path / "case")
+    inlet = ParsedParameterFile(str(tmp_path / "case" / "constant" / "waveProperties"))["inlet"]
+    assert inlet["waveModel"] == "irregularMultiDirectional"
+    assert [row[0] for row in inlet["wavePeriods"]] == [6.0, 7.0, 8.0]
+    assert "waveHeight" not in inlet
+
+
+def test_missing_openfoam_stops_before_any_work(tmp_path, monkeypatch):
+    monkeypatch.setenv("PATH", str(tmp_path))  # no interFoam here
+    monkeypatch.setenv("OWC_CACHE_DIR", str(tmp_path / "cache"))
+    with pytest.raises(ToolchainError, match="OpenFOAM not found"):
+        run_far_field(load_scene(TINY), tmp_path / "out", progress=False)
+    assert not (tmp_path / "cache").exists() and not (tmp_path / "out").exists()
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    root = tmp_path_factory.mktemp("far_field")
+    old = os.environ.get("OWC_CACHE_DIR")
+    os.environ["OWC_CACHE_DIR"] = str(root / "cache")
+    try:
+        path = run_far_field(load_scene(TINY), root / "out", progress=False)
+        yield root, path
+    finally:
+        if old is None:
+            del os.environ["OWC_CACHE_DIR"]
+        else:
+            os.environ["OWC_CACHE_DIR"] = old
+
+
+@pytest.mark.slow
+def test_tiny_run_writes_a_valid_coupling_file(tiny_run):
+    root, path = tiny_run
+    assert path == root / "out" / "coupling.h5"
+    data = read_coupling(path)
+    nt, nz = len(data.t), len(data.z)
+    assert data.metadata["schema"] == SCHEMA and nt > 200 and nz > 10
+    assert data.u.shape == data.w.shape == data.alpha.shape == (nt, nz)
+    assert np.allclose(np.diff(data.t), 4.0 / 50, atol=1e-9) and data.t[-1] == pytest.approx(24.0)
+    assert np.allclose(data.eta, data.alpha @ data.dz - 10.0)
+    assert np.allclose(data.Q, (data.alpha * data.u) @ data.dz)
+    assert set(data.gauges) == {"refl_1", "refl_2"}
+    for key in ("depth", "wave_height", "wave_period", "theory", "x_c", "openfoam_version", "source_case_hash"):
+        assert key in data.metadata
+    assert data.metadata["theory"] == "StokesII"
+    checks = {c["name"]: c for c in data.checks}
+    assert checks["sampling_interval"]["passed"] and checks["time_coverage"]["passed"]
+    # coarse and short, so accepted by the scene; still a generated wave of about the right size
+    assert 0.85 < data.numbers["incident_height_first_harmonic"] / 2.0 < 1.15
+    assert data.numbers["reflection"] < 0.3
+    with h5py.File(path) as f:
+        assert f["u"].attrs["units"] == "m/s" and f["checks"].attrs["all_ok"]
+    assert (root / "out" / "summary.json").is_file()
+    run_folder = Path(data.metadata["source_case"])
+    assert (run_folder / "case" / "log.interFoam").is_file() and (run_folder / "case" / "log.blockMesh").is_file()
+
+
+@pytest.mark.slow
+def test_repeat_is_served_from_cache_and_failed_check_keeps_good_file(tiny_run, monkeypatch):
+    root, path = tiny_run
+    runs = sorted((root / "cache").iterdir())
+    log = runs[0] / "case" / "log.interFoam"
+    stamp = log.stat().st_mtime_ns
+    strict = load_scene(TINY)
+    strict["checks"]["accept"] = []  # checks are not part of the cache key: no new simulation
+    strict["checks"]["height_tolerance"] = 1e-4
+    with pytest.raises(FarFieldError, match=r"incident_height: .* against target 2\.0000 m"):
+        run_far_field(strict, root / "out", progress=False)
+    assert sorted((root / "cache").iterdir()) == runs and log.stat().st_mtime_ns == stamp
+    assert (root / "out" / "coupling.rejected.h5").is_file()
+    assert read_coupling(path).metadata["schema"] == SCHEMA   # the good file is still there

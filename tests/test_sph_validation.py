@@ -1,0 +1,130 @@
+"""Short variants of the SPH validation cases (the full ones run in `make validate`), and the solver's
+behaviour on bad input and unstable runs, through the real `sph` executable."""
+from __future__ import annotations
+
+import json
+import subprocess
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from workflows.sph_run import SphRunError, run_sph
+from workflows.validation import dam_break, still_tank
+
+from workflows import REPO_ROOT
+
+SCENES = REPO_ROOT / "scenes"
+
+
+@pytest.fixture(scope="module")
+def still_tank_run(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("still_tank")
+    run_sph(SCENES / "still_tank.toml", out, ["resolution.dp=0.04"], threads=2)
+    return out
+
+
+@pytest.fixture(scope="module")
+def dam_break_run(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("dam_break")
+    run_sph(SCENES / "dam_break.toml", out, ["resolution.dp=0.02", "output.snapshot_interval=0.25"], threads=2)
+    return out
+
+
+def test_still_tank_stays_hydrostatic_and_still(still_tank_run: Path) -> None:
+    # Short variant: a/dp halved (dp = 0.04 m, 25 particles over the depth), the full 2 s (125 sound
+    # crossings). Tolerances are the issue's: pressure within 2 %, speed below 1 % of sqrt(g h), exact mass.
+    c = still_tank.check(still_tank_run, depth=1.0)
+    assert c.sound_crossings > 100
+    assert abs(c.pressure_error) < 0.02, c
+    assert c.final_max_speed < c.speed_limit, c
+    assert c.mass_error == 0.0
+    summary = json.loads((still_tank_run / "summary.json").read_text())
+    assert summary["status"] == "ok" and summary["particles_lost"] == 0
+
+
+def test_dam_break_surge_front(dam_break_run: Path) -> None:
+    # Short variant at a/dp = 25. Measured here: 11.2 % mean error (the model leads the experiments,
+    # which have a gate and bed friction). Stated tolerance for this coarse variant: 15 %; never ahead of Ritter.
+    cmp = dam_break.compare(dam_break_run / "gauges.h5", a=0.5)
+    assert cmp.n_points >= 10
+    assert cmp.mean_relative_error < 0.15, cmp
+    assert cmp.mean_signed_error > 0, "a frictionless model should lead the measured front"
+    assert cmp.ahead_of_ritter_by <= 1e-9, cmp
+
+
+def test_summary_contract(dam_break_run: Path) -> None:
+    s = json.loads((dam_break_run / "summary.json").read_text())
+    for key in ("status", "particles", "steps", "sim_time_s", "wall_time_s", "particle_steps_per_s", "mass_error",
+                "max_density_deviation", "particles_lost", "threads", "ranks", "dp", "h", "c0", "dt_min", "dt_max"):
+        assert key in s, key
+    assert s["status"] == "ok"
+    assert s["sim_time_s"] == pytest.approx(0.5)
+    assert 0 < s["dt_min"] <= s["dt_max"]
+    assert s["max_density_deviation"] < 0.05
+
+
+def test_gauges_and_snapshots_open_as_documented(dam_break_run: Path) -> None:
+    with h5py.File(dam_break_run / "gauges.h5") as f:
+        g = f["surge_front"]
+        assert g.attrs["kind"] == "surge_front"
+        t, v = g["t"][:], g["value"][:]
+    assert np.all(np.diff(t) > 0) and v[0] == pytest.approx(0.5, abs=1e-6)  # starts at a
+    xdmf = ET.parse(dam_break_run / "particles.xdmf").getroot()
+    grids = xdmf.findall(".//Grid[@GridType='Uniform']")
+    assert len(grids) == 3  # t = 0, 0.25, 0.5
+    for item in xdmf.iter("DataItem"):
+        file, _, dataset = item.text.partition(":/")
+        with h5py.File(dam_break_run / file) as f:
+            assert f[dataset].shape == (int(item.get("Dimensions")),)
+
+
+def test_scene_errors_are_one_clear_message(tmp_path: Path) -> None:
+    with pytest.raises(SphRunError, match=r"physics\.kernal: unknown key"):
+        run_sph(SCENES / "dam_break.toml", tmp_path / "a", ["physics.kernal=quadratic"])
+    with pytest.raises(SphRunError, match=r"physics\.c0: .* below 10 x the expected flow speed"):
+        run_sph(SCENES / "dam_break.toml", tmp_path / "b", ["physics.c0=10"])
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()  # nothing written before the check
+
+
+def test_unstable_run_stops_with_a_diagnosis_and_keeps_last_good_output(tmp_path: Path, sph_bin: Path) -> None:
+    out = tmp_path / "unstable"
+    # A density band this narrow is crossed within the first steps of the collapse.
+    proc = subprocess.run([str(sph_bin), "run", str(SCENES / "dam_break.toml"), "--out", str(out), "--no-progress",
+                           "--set", "resolution.dp=0.04", "--set", "physics.density_band=[999.5, 1030.0]"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 3
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"].startswith("unstable: density outside the band")
+    assert "particle id" in s["status"] and "step" in s["status"]
+    assert (out / "particles" / "snap_00000.h5").exists()  # the last good snapshot (t = 0) is kept
+    assert (out / "gauges.h5").exists()
+
+
+def test_particles_leaving_the_domain_are_removed_and_counted(tmp_path: Path) -> None:
+    scene = tmp_path / "spill.toml"
+    scene.write_text("""
+[domain]
+min = [-0.5, -0.2]
+max = [1.0, 1.2]
+[resolution]
+dp = 0.05
+[time]
+end = 0.6
+[[fluid]]
+min = [0.0, 0.0]
+max = [0.5, 1.0]
+[[wall]]
+name = "floor"
+min = [-0.5, -0.15]
+max = [0.8, 0.0]
+""")
+    run = run_sph(scene, tmp_path / "out")
+    s = run.summary
+    assert s["status"] == "ok"
+    assert s["particles_lost"] > 0
+    assert s["fluid_particles"] + s["particles_lost"] == 200
+    assert all(p["x"] > 1.0 or p["x"] < -0.5 or p["z"] < -0.2 for p in s["lost"])
+    assert s["mass_error"] < 1e-12  # kept + lost fluid mass, summed in double

@@ -1,0 +1,33 @@
+"""Wave analysis for the OWC study: harmonic fit, zero-crossing heights, reflection separation,
+linear dispersion, and the chamber's amplification factor K and phase lag φ.
+
+One module per published method. Conventions shared by all of them: a component
+a·cos(ωt − θ) has phase θ referred to t = 0 of the signals' clock (θ grows with lag), and
+incident waves travel towards +x, towards the reflector.
+"""
+from .dispersion import G, wavelength, wavenumber
+from .harmonic_fit import HarmonicFit, fit_harmonics, wrap_phase_deg
+from .owc_metrics import amplification_factor, amplification_from_fits, phase_lag_deg, phase_lag_from_fits
+from ._reflection import ReflectionResult
+from .reflection_goda_suzuki1976 import separate_goda_suzuki
+from .reflection_mansard_funke1980 import separate_mansard_funke
+from .zero_crossing import ZeroCrossingResult, lowpass_zero_phase, zero_crossing_heights
+
+__all__ = [
+    "G",
+    "HarmonicFit",
+    "ReflectionResult",
+    "ZeroCrossingResult",
+    "amplification_factor",
+    "amplification_from_fits",
+    "fit_harmonics",
+    "lowpass_zero_phase",
+    "phase_lag_deg",
+    "phase_lag_from_fits",
+    "separate_goda_suzuki",
+    "separate_mansard_funke",
+    "wavelength",
+    "wavenumber",
+    "wrap_phase_deg",
+    "zero_crossing_heights",
+]

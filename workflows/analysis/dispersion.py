@@ -1,0 +1,49 @@
+"""Linear dispersion relation for surface gravity waves, ω² = g·k·tanh(k·h).
+
+The wavenumber is found by Newton iteration on x·tanh(x) = ω²h/g (x = kh), started from the
+explicit approximation of Guo (2002), which is within 0.75 % for all kh, so a few steps reach
+machine precision from shallow (kh → 0) to deep (kh → ∞) water.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+G = 9.81  # m/s², the value the SPH and RANS models use
+
+_MAX_NEWTON_STEPS = 8
+_RELATIVE_TOLERANCE = 1e-13
+
+
+def _positive_finite(value: ArrayLike, name: str) -> np.ndarray:
+    array = np.asarray(value, dtype=float)
+    if not np.all(np.isfinite(array)) or np.any(array <= 0.0):
+        raise ValueError(f"{name}: must be finite and > 0, got {value!r}")
+    return array
+
+
+def wavenumber(omega: ArrayLike, depth: ArrayLike, g: float = G) -> float | np.ndarray:
+    """Wavenumber k (rad/m) of a linear wave of angular frequency ω (rad/s) in depth h (m).
+
+    Accepts scalars or broadcastable arrays; returns a float for scalar input.
+    """
+    omega_a = _positive_finite(omega, "omega")
+    depth_a = _positive_finite(depth, "depth")
+    g_a = _positive_finite(g, "g")
+    y = omega_a**2 * depth_a / g_a
+    # Guo (2002): kh ≈ y·(1 − exp(−y^{5/4}))^{−2/5}; expm1 keeps it exact for tiny y.
+    x = y / (-np.expm1(-(y**1.25))) ** 0.4
+    for _ in range(_MAX_NEWTON_STEPS):
+        tanh_x = np.tanh(x)
+        step = (x * tanh_x - y) / (tanh_x + x * (1.0 - tanh_x**2))
+        x = x - step
+        if np.all(np.abs(step) <= _RELATIVE_TOLERANCE * x):
+            break
+    k = x / depth_a
+    return float(k) if k.ndim == 0 else k
+
+
+def wavelength(period: ArrayLike, depth: ArrayLike, g: float = G) -> float | np.ndarray:
+    """Wavelength L = 2π/k (m) of a linear wave of period T (s) in depth h (m)."""
+    period_a = _positive_finite(period, "period")
+    return 2.0 * np.pi / wavenumber(2.0 * np.pi / period_a, depth, g)

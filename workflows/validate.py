@@ -1,0 +1,79 @@
+"""`make validate`: the full-resolution validation cases, each writing validation/<case>.json and a plot.
+Not part of `make test` (which runs the short variants in tests/)."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import h5py
+import matplotlib.pyplot as plt
+import numpy as np
+
+from . import REPO_ROOT
+from .sph_run import run_sph
+from .validation import dam_break, still_tank
+
+SCENES = REPO_ROOT / "scenes"
+RUNS = REPO_ROOT / "runs" / "validation"
+
+
+def validate_dam_break(out: Path) -> bool:
+    run = run_sph(SCENES / "dam_break.toml", RUNS / "dam_break")
+    cmp = dam_break.compare(run.out_dir / "gauges.h5", a=0.5)
+    passed = run.ok and cmp.mean_relative_error <= 0.10 and cmp.ahead_of_ritter_by <= 0
+    result = {"case": "dam_break", "criteria": "mean |error| of x_front/a <= 10 % over 0.5 <= T* <= 3; never ahead of Ritter",
+              "passed": passed, "comparison": cmp.__dict__, "summary": run.summary}
+    (out / "dam_break.json").write_text(json.dumps(result, indent=1))
+    with h5py.File(run.out_dir / "gauges.h5") as f:
+        t, x = f["surge_front/t"][:], f["surge_front/value"][:]
+    ts = t * np.sqrt(2 * 9.81 / 0.5)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(ts, x / 0.5, label=f"SPH, a/dp = {0.5 / run.summary['dp']:.0f}")
+    ax.plot(ts, 1 + 2 * ts, "k:", label="Ritter (inviscid)")
+    for name, pts in dam_break.read_reference().items():
+        ax.plot(pts[:, 0], pts[:, 1], "o", ms=4, label=name)
+    ax.set(xlabel="T* = t sqrt(2g/a)", ylabel="x_front / a", xlim=(0, 3.3), ylim=(0.9, 5))
+    ax.legend()
+    fig.savefig(out / "dam_break.png", dpi=120, bbox_inches="tight")
+    print(f"dam_break: mean error {100 * cmp.mean_relative_error:.1f} % (criterion 10 %) -> {'passed' if passed else 'FAILED'}")
+    return passed
+
+
+def validate_still_tank(out: Path) -> bool:
+    run = run_sph(SCENES / "still_tank.toml", RUNS / "still_tank")
+    c = still_tank.check(run.out_dir, depth=1.0)
+    passed = run.ok and abs(c.pressure_error) <= 0.02 and c.final_max_speed < c.speed_limit and c.mass_error < 1e-12
+    (out / "still_tank.json").write_text(json.dumps({"case": "still_tank", "passed": passed, "check": c.__dict__,
+                                                      "summary": run.summary}, indent=1))
+    with h5py.File(run.out_dir / "gauges.h5") as f:
+        t, p, eta = f["p_quarter/t"][:], f["p_quarter/value"][:], f["eta_centre/value"][:]
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot(t, p / (1000 * 9.81 * (eta - 0.25)), label="p / rho0 g (eta - z)")
+    ax.axhspan(0.98, 1.02, color="0.9", label="±2 %")
+    ax.set(xlabel="t (s)", ylabel="probe pressure / hydrostatic")
+    ax.legend()
+    fig.savefig(out / "still_tank.png", dpi=120, bbox_inches="tight")
+    print(f"still_tank: pressure {100 * c.pressure_error:+.2f} %, final max speed {c.final_max_speed:.4f} m/s "
+          f"(limit {c.speed_limit:.4f}) -> {'passed' if passed else 'FAILED'}")
+    return passed
+
+
+def validate_far_field(out: Path) -> bool:
+    from . import far_field
+    return bool(far_field.validate(out / "far_field.json")["passed"])
+
+
+CASES = {"dam_break": validate_dam_break, "still_tank": validate_still_tank, "far_field": validate_far_field}
+
+
+def validate(out: Path, which: list[str]) -> int:
+    out.mkdir(parents=True, exist_ok=True)
+    unknown = set(which) - set(CASES)
+    if unknown:
+        raise SystemExit(f"validate: unknown case(s) {sorted(unknown)}; valid: {', '.join(CASES)}")
+    results = {name: CASES[name](out) for name in (which or CASES)}
+    print("validation: " + ", ".join(f"{k} {'passed' if v else 'FAILED'}" for k, v in results.items()))
+    return 0 if all(results.values()) else 1
