@@ -1,52 +1,50 @@
-"""Checks of a far-field record at the coupling section, and the two small analyses they need.
+"""Checks of a far-field record at the coupling section.
 
-`harmonic_fit_least_squares` and `reflection_mansard_funke1980` are local to the coupling package
-(workflows/analysis/ will hold the project-wide versions).
+The harmonic fit and the Mansard & Funke (1980) separation are those of workflows/analysis/; this
+module adds only what the checks need on top: the analysis window and the bound-harmonic separation.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from workflows.analysis import HarmonicFit, fit_harmonics
+from workflows.analysis.reflection_mansard_funke1980 import least_squares_amplitudes, position_matrices
 
-@dataclass(frozen=True)
-class HarmonicFit:
-    mean: float
-    trend: float                 # per second
-    amplitudes: np.ndarray       # complex B_n, n = 1..N, with y_n(t) = Re(B_n exp(-i n ω t))
-
-
-def harmonic_fit_least_squares(t: np.ndarray, y: np.ndarray, omega: float, harmonics: int = 3) -> HarmonicFit:
-    """Least-squares fit of mean + linear trend + `harmonics` harmonics of ω (known frequency)."""
-    tc = t - t.mean()  # centred time keeps the trend column independent of the mean
-    cols = [np.ones_like(t), tc]
-    for n in range(1, harmonics + 1):
-        cols += [np.cos(n * omega * t), np.sin(n * omega * t)]
-    coef, *_ = np.linalg.lstsq(np.column_stack(cols), y, rcond=None)
-    amps = coef[2::2] + 1j * coef[3::2]
-    return HarmonicFit(mean=float(coef[0]), trend=float(coef[1]), amplitudes=amps)
+HARMONICS = 3
+# Probe times are written as decimal text, so a sample meant to lie on a window edge may sit a
+# rounding error outside it.
+TIME_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
 class Separation:
-    incident: complex    # at x = 0, convention Re(A exp(i(kx - ωt)))
-    reflected: complex   # at x = 0, convention Re(A exp(i(-kx - ωt)))
-    condition: float     # condition number of the gauge matrix (large: gauges near a singular spacing)
+    """Incident and reflected complex amplitudes of harmonics 1..N at the first gauge.
+
+    Convention of workflows.analysis: harmonic n is Re[A_n·e^{inωt}], the incident wave travels to +x.
+    """
+    incident: np.ndarray
+    reflected: np.ndarray
+    condition: float     # of the first harmonic's gauge matrix (large: gauges near a singular spacing)
 
     @property
     def reflection(self) -> float:
-        return abs(self.reflected) / abs(self.incident)
+        return float(abs(self.reflected[0]) / abs(self.incident[0]))
 
 
-def reflection_mansard_funke1980(x: np.ndarray, amplitudes: np.ndarray, k: float) -> Separation:
-    """Incident and reflected complex amplitudes from gauges at `x` (Mansard & Funke 1980 least squares).
+def separate_bound_harmonics(fits: Sequence[HarmonicFit], offsets: np.ndarray, k: float) -> Separation:
+    """Mansard & Funke least squares for each fitted harmonic of gauges at `offsets` from the first.
 
-    With two gauges the least-squares solution is the exact one of Goda & Suzuki (1976).
+    Harmonic n of a steady wave train travels with the fundamental (bound, wavenumber n·k), which is
+    why this separates harmonic fits and not spectral bins with free-wave wavenumbers.
     """
-    m = np.column_stack([np.exp(1j * k * x), np.exp(-1j * k * x)])
-    (a_i, a_r), *_ = np.linalg.lstsq(m, amplitudes, rcond=None)
-    return Separation(incident=complex(a_i), reflected=complex(a_r), condition=float(np.linalg.cond(m)))
+    n = np.arange(1, len(fits[0].amplitudes) + 1)
+    matrices = position_matrices(n * k, offsets)
+    coefficients = np.array([fit.complex_amplitudes for fit in fits])  # (gauges, harmonics)
+    incident, reflected = least_squares_amplitudes(matrices, coefficients)
+    return Separation(incident=incident, reflected=reflected, condition=float(np.linalg.cond(matrices[0])))
 
 
 @dataclass(frozen=True)
@@ -85,17 +83,16 @@ def analysis_window(t: np.ndarray, period: float, settled_after: float) -> Windo
     return Window(start=float(t[-1] - n * period), end=float(t[-1]), periods=max(n, 0))
 
 
-def _in(t: np.ndarray, w: Window) -> np.ndarray:
-    return (t >= w.start - 1e-9) & (t <= w.end + 1e-9)
+def fit_window(t: np.ndarray, y: np.ndarray, period: float, window: Window, harmonics: int = HARMONICS) -> HarmonicFit:
+    """Harmonic fit over the whole periods of `window` (samples in [start, end), so no phase counts twice)."""
+    return fit_harmonics(t, y, period, window=(window.start - TIME_TOLERANCE, window.end), n_harmonics=harmonics)
 
 
-def incident_height_harmonics(sep: list[Separation], k: float, x: float) -> float:
-    """Crest-to-trough height at x of the incident wave rebuilt from its separated harmonics.
-
-    Harmonic n of a steady wave train travels with the fundamental (bound, wavenumber n k).
-    """
-    theta = np.linspace(0.0, 2.0 * np.pi, 721)
-    eta = sum(np.real(s.incident * np.exp(1j * (n + 1) * (k * x - theta))) for n, s in enumerate(sep))
+def incident_height(sep: Separation, k: float, offset: float) -> float:
+    """Crest-to-trough height, `offset` beyond the first gauge, of the incident wave rebuilt from its harmonics."""
+    phase = np.linspace(0.0, 2.0 * np.pi, 721)  # ωt over one period
+    n = np.arange(1, len(sep.incident) + 1)
+    eta = np.real(np.exp(1j * np.outer(phase - k * offset, n)) @ sep.incident)
     return float(eta.max() - eta.min())
 
 
@@ -127,16 +124,12 @@ def run_checks(*, t: np.ndarray, eta: dict[str, np.ndarray], x: dict[str, float]
                                  "window_periods": window.periods}
     if window.periods < 1 or not reflection_gauges:  # an irregular sea has no single harmonic to fit
         return checks, numbers
-    sel = _in(t, window)
-    omega = 2.0 * np.pi / period
-    fits = {name: harmonic_fit_least_squares(t[sel], e[sel], omega) for name, e in eta.items()}
     names = list(reflection_gauges)
-    xs = np.array([x[n] for n in names])
-    seps = [reflection_mansard_funke1980(xs, np.array([fits[n].amplitudes[h] for n in names]), (h + 1) * k)
-            for h in range(3)]
-    first = seps[0]
-    h1 = 2.0 * abs(first.incident)
-    h_rebuilt = incident_height_harmonics(seps, k, x["x_c"])
+    fits = {name: fit_window(t, eta[name], period, window) for name in {*names, "x_c"}}
+    offsets = np.array([x[n] - x[names[0]] for n in names])
+    sep = separate_bound_harmonics([fits[n] for n in names], offsets, k)
+    h1 = 2.0 * abs(sep.incident[0])
+    h_rebuilt = incident_height(sep, k, x["x_c"] - x[names[0]])
     # StokesI/II: the first harmonic's height is H exactly; higher-order theories put part of H into
     # harmonics, so their incident wave is compared crest to trough.
     first_harmonic_target = theory in ("StokesI", "StokesII")
@@ -146,20 +139,21 @@ def run_checks(*, t: np.ndarray, eta: dict[str, np.ndarray], x: dict[str, float]
     checks.append(_check("incident_height", err, limits.height_tolerance, abs(err) <= limits.height_tolerance,
                          limits, f"{measure} incident height at x_c {measured:.4f} m against target "
                                  f"{height:.4f} m ({100 * err:+.2f} %, tolerance ±{100 * limits.height_tolerance:.1f} %)"))
-    checks.append(_check("reflection", first.reflection, limits.reflection_max,
-                         first.reflection <= limits.reflection_max, limits,
-                         f"reflection coefficient at x_c {first.reflection:.4f} (limit {limits.reflection_max}) "
-                         f"from gauges {', '.join(names)} (condition number {first.condition:.1f})"))
-    fq = harmonic_fit_least_squares(t[sel], q[sel], omega, harmonics=1)
-    q_mean, q_amp = float(q[sel].mean()), float(abs(fq.amplitudes[0]))
+    checks.append(_check("reflection", sep.reflection, limits.reflection_max,
+                         sep.reflection <= limits.reflection_max, limits,
+                         f"reflection coefficient at x_c {sep.reflection:.4f} (limit {limits.reflection_max}) "
+                         f"from gauges {', '.join(names)} (condition number {sep.condition:.1f})"))
+    fq = fit_window(t, q, period, window, harmonics=1)
+    q_mean = float(q[(t >= fq.window[0]) & (t < fq.window[1])].mean())  # the fit's samples
+    q_amp = float(fq.amplitudes[0])
     ratio = abs(q_mean) / q_amp if q_amp > 0 else np.inf
     checks.append(_check("mean_flux", ratio, limits.flux_tolerance, ratio <= limits.flux_tolerance, limits,
                          f"mean flux over {window.periods} periods {q_mean:.4f} m²/s against first-harmonic "
                          f"amplitude {q_amp:.4f} m²/s (ratio {ratio:.4f}, limit {limits.flux_tolerance})"))
     numbers.update({"incident_height_first_harmonic": h1, "incident_height_crest_to_trough": h_rebuilt,
-                    "incident_height_error": err, "reflection": first.reflection,
-                    "reflection_condition": first.condition, "mean_flux": q_mean, "flux_amplitude": q_amp,
-                    "eta_x_c_first_harmonic_height": 2.0 * abs(fits["x_c"].amplitudes[0]),
+                    "incident_height_error": err, "reflection": sep.reflection,
+                    "reflection_condition": sep.condition, "mean_flux": q_mean, "flux_amplitude": q_amp,
+                    "eta_x_c_first_harmonic_height": fits["x_c"].height,
                     "eta_x_c_mean": fits["x_c"].mean})
     return checks, numbers
 

@@ -1,4 +1,4 @@
-"""coupling/: harmonic fit, reflection separation, checks, probe parsing and the coupling.h5 round trip."""
+"""coupling/: bound-harmonic separation, checks, probe parsing and the coupling.h5 round trip."""
 from __future__ import annotations
 
 import json
@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from coupling.checks import (CheckLimits, analysis_window, harmonic_fit_least_squares,
-                             incident_height_harmonics, reflection_mansard_funke1980, run_checks)
+from coupling.checks import (CheckLimits, Window, analysis_window, fit_window, incident_height,
+                             run_checks, separate_bound_harmonics)
 from coupling.coupling_file import SCHEMA, CouplingData, read_coupling, volume_flux, write_coupling
 from coupling.foam_output import FoamOutputError, elevation, read_column, read_gauges, read_probe_file
 from foam_cases.wave_flume import wavenumber
@@ -23,26 +23,23 @@ def wave_field(t: np.ndarray, x: float, a_i: float, a_r: float, phase_r: float =
     return a_i * np.cos(K * x - OMEGA * t) + a_r * np.cos(-K * x - OMEGA * t + phase_r)
 
 
-def test_harmonic_fit_recovers_mean_trend_and_harmonics():
-    t = np.arange(0, 10 * T, T / 50)
-    y = 0.1 + 0.01 * (t - t.mean()) + 0.8 * np.cos(OMEGA * t - 0.3) + 0.05 * np.cos(2 * OMEGA * t + 1.0)
-    fit = harmonic_fit_least_squares(t, y, OMEGA)
-    assert fit.mean == pytest.approx(0.1, abs=1e-9)
-    assert fit.trend == pytest.approx(0.01, abs=1e-9)
-    assert abs(fit.amplitudes[0]) == pytest.approx(0.8, rel=1e-9)
-    assert np.angle(fit.amplitudes[0]) == pytest.approx(0.3, abs=1e-9)  # Re(B e^{-iωt}) = cos(ωt - arg B)
-    assert abs(fit.amplitudes[1]) == pytest.approx(0.05, rel=1e-8)
-    assert abs(fit.amplitudes[2]) < 1e-9
+def test_fit_window_uses_whole_periods_once():
+    t = np.arange(0, 10 * T + 1e-9, T / 50)
+    y = 0.1 + 0.01 * (t - 8 * T) + 0.8 * np.cos(OMEGA * t - 0.3)
+    fit = fit_window(t, y, T, Window(start=6 * T, end=10 * T, periods=4))
+    assert fit.n_periods == 4 and fit.n_samples == 4 * 50  # the end sample repeats the start's phase
+    assert fit.mean == pytest.approx(0.1, abs=1e-9) and fit.trend == pytest.approx(0.01, abs=1e-9)
+    assert fit.amplitudes[0] == pytest.approx(0.8, rel=1e-9) and fit.phases[0] == pytest.approx(0.3, abs=1e-9)
 
 
-@pytest.mark.parametrize("gauges", [(0.0, 0.1), (0.0, 0.1, 0.25)], ids=["goda_suzuki", "mansard_funke"])
-def test_reflection_separation_recovers_incident_and_reflected(gauges):
+@pytest.mark.parametrize("gauges", [(0.0, 0.1), (0.0, 0.1, 0.25)], ids=["two_gauges", "mansard_funke"])
+def test_separation_recovers_incident_and_reflected(gauges):
     L = 2 * np.pi / K
     x = 40.0 + L * np.array(gauges)
     t = np.arange(0, 8 * T, T / 50)
-    amps = np.array([harmonic_fit_least_squares(t, wave_field(t, xi, 1.0, 0.12), OMEGA).amplitudes[0] for xi in x])
-    sep = reflection_mansard_funke1980(x, amps, K)
-    assert abs(sep.incident) == pytest.approx(1.0, rel=1e-8)
+    window = Window(start=0.0, end=8 * T, periods=8)
+    sep = separate_bound_harmonics([fit_window(t, wave_field(t, xi, 1.0, 0.12), T, window) for xi in x], x - x[0], K)
+    assert abs(sep.incident[0]) == pytest.approx(1.0, rel=1e-8)
     assert sep.reflection == pytest.approx(0.12, rel=1e-7)
 
 
@@ -50,14 +47,14 @@ def test_incident_height_of_bound_second_harmonic_is_crest_to_trough():
     L = 2 * np.pi / K
     x = 30.0 + L * np.array([0.0, 0.1, 0.25])
     t = np.arange(0, 8 * T, T / 50)
+    window = Window(start=0.0, end=8 * T, periods=8)
     a1, a2 = 1.0, 0.15
-    seps = []
-    for n, a in ((1, a1), (2, a2), (3, 0.0)):
-        eta = [a * np.cos(n * (K * xi - OMEGA * t)) for xi in x]
-        amps = np.array([harmonic_fit_least_squares(t, e, OMEGA).amplitudes[n - 1] for e in eta])
-        seps.append(reflection_mansard_funke1980(x, amps, n * K))
+    eta = [a1 * np.cos(K * xi - OMEGA * t) + a2 * np.cos(2 * (K * xi - OMEGA * t)) for xi in x]
+    sep = separate_bound_harmonics([fit_window(t, e, T, window) for e in eta], x - x[0], K)
+    assert abs(sep.reflected).max() < 1e-9  # bound harmonics separate with wavenumber n·k
     # crest a1 + a2, trough -a1 + a2: height 2 a1
-    assert incident_height_harmonics(seps, K, x[0]) == pytest.approx(2 * a1, rel=1e-4)
+    assert incident_height(sep, K, 0.0) == pytest.approx(2 * a1, rel=1e-4)
+    assert incident_height(sep, K, 0.3 * L) == pytest.approx(2 * a1, rel=1e-4)
 
 
 def synthetic_record(height: float = H, reflection: float = 0.02, interval: float = T / 50, end: float = 20 * T):

@@ -4,7 +4,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-G = 9.81
+# g and the wavelength are re-exported: the flume uses the project's one dispersion solver.
+from workflows.analysis.dispersion import G, wavelength
+from workflows.analysis.dispersion import wavenumber as wavenumber_of_omega
 
 # Wave models of OpenFOAM v1912's waveModels library that the flume template can drive.
 REGULAR_THEORIES = ("StokesI", "StokesII", "StokesV", "cnoidal")
@@ -20,22 +22,8 @@ STEEPNESS_STOKES_I = 0.006
 
 
 def wavenumber(period: float, depth: float) -> float:
-    """Linear dispersion ω² = g k tanh(kh) solved by Newton's method from the deep-water guess."""
-    omega = 2.0 * math.pi / period
-    k = max(omega ** 2 / G, omega / math.sqrt(G * depth))
-    for _ in range(50):
-        t = math.tanh(k * depth)
-        f = G * k * t - omega ** 2
-        df = G * t + G * k * depth * (1.0 - t * t)
-        step = f / df
-        k -= step
-        if abs(step) < 1e-14 * k:
-            break
-    return k
-
-
-def wavelength(period: float, depth: float) -> float:
-    return 2.0 * math.pi / wavenumber(period, depth)
+    """Linear-dispersion wavenumber (rad/m) of period T (s) in depth h (m): the flume's wave is given by T."""
+    return float(wavenumber_of_omega(2.0 * math.pi / period, depth, G))
 
 
 def group_velocity(period: float, depth: float) -> float:

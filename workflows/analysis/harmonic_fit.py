@@ -49,6 +49,11 @@ class HarmonicFit:
         return 2.0 * float(self.amplitudes[0])
 
     @property
+    def complex_amplitudes(self) -> np.ndarray:
+        """A_n = a_n·e^{−iθ_n}, so harmonic n is Re[A_n·e^{inωt}]: the convention of the reflection methods."""
+        return self.amplitudes * np.exp(-1j * self.phases)
+
+    @property
     def phases_deg(self) -> np.ndarray:
         return np.asarray(wrap_phase_deg(np.degrees(self.phases)))
 

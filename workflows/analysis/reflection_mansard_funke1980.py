@@ -23,10 +23,24 @@ from ._reflection import MAX_CONDITION, ReflectionResult, band_spectra, reflecti
 from .dispersion import G, wavelength, wavenumber
 
 
-def _position_matrices(k: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-    """Shape (bins, gauges, 2): the incident and reflected columns of each bin's system."""
+def position_matrices(k: ArrayLike, offsets: ArrayLike) -> np.ndarray:
+    """Shape (bins, gauges, 2): the incident and reflected columns of each bin's system.
+
+    k holds one wavenumber per bin, offsets the gauge positions relative to the reference gauge.
+    """
     kx = np.outer(k, offsets)
     return np.stack([np.exp(-1j * kx), np.exp(1j * kx)], axis=-1)
+
+
+def least_squares_amplitudes(matrices: np.ndarray, coefficients: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(A_I, A_R) per bin minimising Σ_p |ε_p|², from `position_matrices` and the gauges' (gauges, bins) amplitudes.
+
+    Public so that amplitudes from elsewhere (e.g. bound harmonics of a harmonic fit, wavenumber n·k)
+    are separated by the same least squares as the spectral bins here.
+    """
+    # The pseudo-inverse gives every bin's least-squares solution in one product: A = pinv(M)·B.
+    amplitudes = np.einsum("bjp,pb->bj", np.linalg.pinv(matrices), coefficients)
+    return amplitudes[:, 0], amplitudes[:, 1]
 
 
 def separate_mansard_funke(
@@ -53,7 +67,7 @@ def separate_mansard_funke(
     times, signals = time_series(t, **{f"etas[{i}]": eta for i, eta in enumerate(etas)})
     spectra = band_spectra(times, signals, period, window, band_halfwidth)
     k = np.asarray(wavenumber(2.0 * np.pi * spectra.frequencies, depth, g))
-    matrices = _position_matrices(k, x - x[0])
+    matrices = position_matrices(k, x - x[0])
     length = float(wavelength(period, depth, g))
     keep = usable_bins(
         np.linalg.cond(matrices) > MAX_CONDITION,
@@ -62,14 +76,13 @@ def separate_mansard_funke(
         f"spacings {np.round((x[1:] - x[0]) / length, 4).tolist()} wavelengths (L = {length:.6g} m) are all "
         f"near multiples of 0.5; use e.g. x_12 ≈ {0.1 * length:.4g} m and x_13 ≈ {0.25 * length:.4g} m",
     )
-    # Least squares per bin via the pseudo-inverse: A = pinv(M)·B for each kept bin.
-    amplitudes = np.einsum("bjp,pb->bj", np.linalg.pinv(matrices[keep]), spectra.coefficients[:, keep])
+    incident, reflected = least_squares_amplitudes(matrices[keep], spectra.coefficients[:, keep])
     return reflection_result(
         "Mansard & Funke (1980)",
         spectra,
         keep,
-        amplitudes[:, 0],
-        amplitudes[:, 1],
+        incident,
+        reflected,
         period,
         float(k[spectra.wave_bin]),
         float(x[0]),

@@ -12,16 +12,16 @@ struct CubicSpline {
 
   explicit CubicSpline(real h_) : h(h_), inv_h(1 / h_), norm(10 / (7 * kPi * h_ * h_)) {}
 
-  real w(real q) const {
-    if (q < 1) return norm * (1 - 1.5f * q * q + 0.75f * q * q * q);
-    if (q < 2) { const real s = 2 - q; return norm * 0.25f * s * s * s; }
-    return 0;
+  real w(real q) const { return q < 2 ? w_in(q) : 0; }
+  real fac(real q) const { return q < 2 ? fac_in(q) : 0; }
+  // Branch-free forms for 0 < q < 2, for the vectorised pair loop (it masks pairs outside the support).
+  real w_in(real q) const {
+    const real s = 2 - q;
+    return q < 1 ? norm * (1 - 1.5f * q * q + 0.75f * q * q * q) : norm * 0.25f * s * s * s;
   }
-  real fac(real q) const {
-    const real c = norm * inv_h * inv_h;
-    if (q < 1) return c * (-3 + 2.25f * q);
-    if (q < 2) { const real s = 2 - q; return -0.75f * c * s * s / q; }
-    return 0;
+  real fac_in(real q) const {
+    const real c = norm * inv_h * inv_h, s = 2 - q;
+    return q < 1 ? c * (-3 + 2.25f * q) : -0.75f * c * s * s / q;
   }
 };
 

@@ -14,7 +14,10 @@ struct QuadraticKernel {
 
   real w(real q) const { return q < 2 ? norm * (0.25f * q * q - q + 1) : 0; }
   // (1/r) dW/dr, so that grad_i W_ij = r_ij * fac.
-  real fac(real q) const { return q < 2 ? norm * inv_h * inv_h * (0.5f - 1 / q) : 0; }
+  real fac(real q) const { return q < 2 ? fac_in(q) : 0; }
+  // Branch-free forms for 0 < q < 2, for the vectorised pair loop (it masks pairs outside the support).
+  real w_in(real q) const { return norm * (0.25f * q * q - q + 1); }
+  real fac_in(real q) const { return norm * inv_h * inv_h * (0.5f - 1 / q); }
 };
 
 }  // namespace sph

@@ -11,13 +11,16 @@ struct WendlandC2 {
 
   explicit WendlandC2(real h_) : h(h_), inv_h(1 / h_), norm(7 / (4 * kPi * h_ * h_)) {}
 
-  real w(real q) const {
+  real w(real q) const { return q < 2 ? w_in(q) : 0; }
+  real fac(real q) const { return q < 2 ? fac_in(q) : 0; }
+  // Branch-free forms for 0 < q < 2, for the vectorised pair loop (it masks pairs outside the support).
+  real w_in(real q) const {
     const real s = 1 - 0.5f * q;
-    return q < 2 ? norm * s * s * s * s * (2 * q + 1) : 0;
+    return norm * s * s * s * s * (2 * q + 1);
   }
-  real fac(real q) const {
+  real fac_in(real q) const {
     const real s = 1 - 0.5f * q;
-    return q < 2 ? -5 * norm * inv_h * inv_h * s * s * s : 0;
+    return -5 * norm * inv_h * inv_h * s * s * s;
   }
 };
 

@@ -34,7 +34,7 @@ void prepare(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStor
     const real pr = opt.eos.pressure(rho);
     s.p_rho2[i] = pr / (rho * rho);
     s.cs[i] = opt.eos.sound_speed(rho);
-    s.fluid[i] = p.kind[i] == Kind::Fluid;
+    s.fluid[i] = p.kind[i] == Kind::Fluid ? 1 : 0;
     if constexpr (K::tensile_correction) s.tensile[i] = s.p_rho2[i] * (pr > 0 ? 0.01f : -0.2f);
   }
 }
@@ -68,7 +68,10 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
   const real* __restrict mass = p.mass.data();
   const real* __restrict prho2 = s.p_rho2.data();
   const real* __restrict cs = s.cs.data();
-  const unsigned char* __restrict fluid = s.fluid.data();
+  const real* __restrict fluid = s.fluid.data();
+  const real* __restrict tau_xx = p.tau_xx.data();
+  const real* __restrict tau_xz = p.tau_xz.data();
+  const real* __restrict tau_zz = p.tau_zz.data();
 
   real max_acc2 = 0, dt_cv = 1e30f;
   const int ncx = grid.ncx(), ncz = grid.ncz();
@@ -83,54 +86,60 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
         real gxx = 0, gxz = 0, gzx = 0, gzz = 0;  // velocity gradient du/dx, du/dz, dw/dx, dw/dz
         if (!fluid[i]) {
           // Dynamic boundary particle: density from continuity with the fluid around it; no force.
-          for (int r = 0; r < nr; ++r)
-            for (std::uint32_t j = nb[r].begin; j < nb[r].end; ++j) {
-              const real rx = xi - xs[j], rz = zi - zs[j], r2 = rx * rx + rz * rz;
-              if (r2 >= supp2 || r2 < tiny || !fluid[j]) continue;
-              const real fac = kernel.fac(std::sqrt(r2) * kernel.inv_h);
+          for (int r = 0; r < nr; ++r) {
+#pragma omp simd reduction(+ : drho)
+            for (std::size_t j = nb[r].begin; j < nb[r].end; ++j) {
+              const real rx = xi - xs[j], rz = zi - zs[j];
+              const real r2 = std::max(rx * rx + rz * rz, tiny);
+              const real in = (r2 < supp2 && r2 > tiny) ? fluid[j] : real(0);
+              const real fac = in * kernel.fac_in(std::sqrt(r2) * kernel.inv_h);
               drho += mass[j] * fac * ((vxi - vx[j]) * rx + (vzi - vz[j]) * rz);
             }
+          }
           d.ax[i] = 0; d.az[i] = 0; d.drho[i] = drho;
           continue;
         }
-        for (int r = 0; r < nr; ++r)
-          for (std::uint32_t j = nb[r].begin; j < nb[r].end; ++j) {
-            const real rx = xi - xs[j], rz = zi - zs[j], r2 = rx * rx + rz * rz;
-            if (r2 >= supp2 || r2 < tiny) continue;
+        for (int r = 0; r < nr; ++r) {
+          // Every candidate of the range is computed and pairs outside the support are masked to zero,
+          // so that this loop runs in SIMD lanes.
+#pragma omp simd reduction(+ : ax, az, drho, xsx, xsz, gxx, gxz, gzx, gzz) reduction(max : visc_max)
+          for (std::size_t j = nb[r].begin; j < nb[r].end; ++j) {  // size_t: a plain induction for the vectoriser
+            const real rx = xi - xs[j], rz = zi - zs[j];
+            const real r2 = std::max(rx * rx + rz * rz, tiny);
+            const real in = (r2 < supp2 && r2 > tiny) ? real(1) : real(0);
             const real q = std::sqrt(r2) * kernel.inv_h;
-            Pair pr{rx, rz, r2, kernel.fac(q), vxi - vx[j], vzi - vz[j], rhoi, rho[j], mass[j], ci, cs[j]};
+            Pair pr{rx, rz, r2, in * kernel.fac_in(q), vxi - vx[j], vzi - vz[j], rhoi, rho[j], mass[j], ci, cs[j]};
             const real gx = pr.fac * rx, gz = pr.fac * rz;
-            const real vdotr = pr.dvx * rx + pr.dvz * rz;
             drho += pr.m_j * (pr.dvx * gx + pr.dvz * gz);
             real pij = pi2 + prho2[j];
             if constexpr (K::tensile_correction) {
-              const real f = kernel.w(q) / w_dp, f2 = f * f;
+              const real f = kernel.w_in(q) / w_dp, f2 = f * f;
               pij += (s.tensile[i] + s.tensile[j]) * f2 * f2;
             }
-            visc.pair(pr, pij, ax, az);
-            ax -= pr.m_j * pij * gx;
-            az -= pr.m_j * pij * gz;
-            visc_max = std::max(visc_max, std::abs(h * vdotr / (r2 + eta2)));
-            if constexpr (D::active)
-              if (fluid[j]) drho += diff.pair(pr);
+            real vax = 0, vaz = 0;
+            visc.pair(pr, pij, vax, vaz);
+            ax += vax - pr.m_j * pij * gx;
+            az += vaz - pr.m_j * pij * gz;
+            visc_max = std::max(visc_max, in * std::abs(h * (pr.dvx * rx + pr.dvz * rz) / (r2 + eta2)));
+            if constexpr (D::active) drho += fluid[j] * diff.pair(pr);
             if constexpr (V::sps) {
               const real vol = pr.m_j / pr.rho_j;
               gxx -= vol * pr.dvx * gx; gxz -= vol * pr.dvx * gz;
               gzx -= vol * pr.dvz * gx; gzz -= vol * pr.dvz * gz;
               const real a = 1 / (rhoi * rhoi), b = 1 / (pr.rho_j * pr.rho_j);
-              const real txx = p.tau_xx[i] * a + p.tau_xx[j] * b;
-              const real txz = p.tau_xz[i] * a + p.tau_xz[j] * b;
-              const real tzz = p.tau_zz[i] * a + p.tau_zz[j] * b;
+              const real txx = tau_xx[i] * a + tau_xx[j] * b;
+              const real txz = tau_xz[i] * a + tau_xz[j] * b;
+              const real tzz = tau_zz[i] * a + tau_zz[j] * b;
               ax += pr.m_j * (txx * gx + txz * gz);
               az += pr.m_j * (txz * gx + tzz * gz);
             }
-            if constexpr (Xsph)
-              if (fluid[j]) {
-                const real wm = pr.m_j * kernel.w(q) / (0.5f * (rhoi + pr.rho_j));
-                xsx -= wm * pr.dvx;
-                xsz -= wm * pr.dvz;
-              }
+            if constexpr (Xsph) {
+              const real wm = in * fluid[j] * pr.m_j * kernel.w_in(q) / (0.5f * (rhoi + pr.rho_j));
+              xsx -= wm * pr.dvx;
+              xsz -= wm * pr.dvz;
+            }
           }
+        }
         ax += opt.gx;
         az += opt.gz;
         d.ax[i] = ax; d.az[i] = az; d.drho[i] = drho;

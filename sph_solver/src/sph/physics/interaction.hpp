@@ -43,7 +43,7 @@ struct Derivatives {
 // Per-evaluation float copies of what the pair loop reads, in cell order.
 struct PairScratch {
   std::vector<real> x, z, p_rho2, cs, tensile;
-  std::vector<unsigned char> fluid;
+  std::vector<real> fluid;  // 1 for fluid, 0 for boundary particles
 };
 
 using ForceFunction = void (*)(const PhysicsOptions&, const CellGrid&, const ParticleStore&, PairScratch&,
