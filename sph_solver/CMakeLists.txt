@@ -29,6 +29,7 @@ add_library(sph_core
   src/sph/core/particles.cpp
   src/sph/physics/interaction.cpp
   src/sph/boundaries/geometry.cpp
+  src/sph/boundaries/piston_wavemaker.cpp
   src/sph/scene/scene.cpp
   src/sph/io/hdf5_file.cpp
   src/sph/io/outputs.cpp
@@ -59,6 +60,7 @@ if(SPH_WITH_TESTS)
     tests/test_interaction.cpp
     tests/test_scene.cpp
     tests/test_restart.cpp
+    tests/test_wavemaker.cpp
   )
   target_link_libraries(sph_unit_tests PRIVATE sph_core GTest::gtest_main)
   target_compile_definitions(sph_unit_tests PRIVATE SPH_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenes")

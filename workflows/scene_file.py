@@ -25,7 +25,15 @@ def apply_overrides(scene: dict, overrides: list[str], source: str) -> dict:
         *sections, key = path.split(".")
         table = scene
         for part in sections:
-            table = table.setdefault(part, {})
+            name, bracket, index = part.partition("[")
+            if bracket:  # "wall[1]": the second [[wall]] table
+                tables = table.get(name)
+                try:
+                    table = tables[int(index.rstrip("]"))]
+                except (TypeError, ValueError, IndexError, KeyError):
+                    raise SceneFileError(f"{source}: --set {item}: '{name}' has no table at index {index.rstrip(']')}") from None
+            else:
+                table = table.setdefault(part, {})
             if not isinstance(table, dict):
                 raise SceneFileError(f"{source}: --set {item}: '{part}' is not a section")
         table[key] = parse_value(value)

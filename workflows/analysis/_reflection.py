@@ -107,6 +107,16 @@ class ReflectionResult:
         return complex(amplitudes[np.argmin(np.abs(self.frequencies * self.period - 1.0))])
 
     @property
+    def incident_amplitude(self) -> complex:
+        """Complex incident amplitude A_I at the wave frequency, at x_ref."""
+        return self._at_wave_frequency(self.incident)
+
+    @property
+    def reflected_amplitude(self) -> complex:
+        """Complex reflected amplitude A_R at the wave frequency, at x_ref."""
+        return self._at_wave_frequency(self.reflected)
+
+    @property
     def phase_incident_deg(self) -> float:
         """θ of the incident wave at x_ref, in the harmonic-fit convention (grows with lag)."""
         return float(wrap_phase_deg(-np.degrees(np.angle(self._at_wave_frequency(self.incident)))))

@@ -52,7 +52,18 @@ std::vector<Point> tank_points(const Region& r, int layers, double dp) {
 
 }  // namespace
 
+// A piston paddle: `layers` columns behind its face (the box's max x), so that it keeps its thickness in
+// particles at any dp.
+std::vector<Point> piston_points(const Region& r, int layers, double dp) {
+  std::vector<Point> pts;
+  const long nz = std::max(1L, std::lround((r.max.z - r.min.z) / dp));
+  for (int k = 0; k < layers; ++k)
+    for (long j = 0; j < nz; ++j) pts.push_back({r.max.x - (k + 0.5) * dp, r.min.z + (j + 0.5) * dp});
+  return pts;
+}
+
 std::vector<Point> wall_points(const WallSpec& w, double dp) {
+  if (w.motion.type == MotionSpec::Type::Piston) return piston_points(w.region, w.layers, dp);
   return w.region.shape == Region::Shape::Tank ? tank_points(w.region, w.layers, dp) : lattice_in(w.region, dp);
 }
 
@@ -65,14 +76,17 @@ BuiltParticles build_particles(const Scene& sc) {
   std::vector<Point> walls;
   std::vector<std::uint16_t> wall_body;
   std::vector<Kind> wall_kind;
+  std::vector<std::uint16_t> wall_index;
   std::uint16_t body = 0;
-  for (const WallSpec& w : sc.walls) {
+  for (std::size_t wi = 0; wi < sc.walls.size(); ++wi) {
+    const WallSpec& w = sc.walls[wi];
     const bool moving = w.motion.type != MotionSpec::Type::None;
     if (moving) ++body;
     for (const Point& q : wall_points(w, dp)) {
       walls.push_back(q);
       wall_body.push_back(moving ? body : 0);
       wall_kind.push_back(moving ? Kind::Moving : Kind::Wall);
+      wall_index.push_back(static_cast<std::uint16_t>(wi + 1));
     }
   }
   // Fluid lattice points closer than 0.75 dp to a wall particle are inside the wall and dropped.
@@ -120,7 +134,7 @@ BuiltParticles build_particles(const Scene& sc) {
     return static_cast<real>(eos.density(static_cast<real>(eos.rho0 * g * depth)));
   };
   for (const Point& q : fluid) p.push(q.x, q.z, m, hydrostatic(q), Kind::Fluid);
-  for (std::size_t i = 0; i < walls.size(); ++i) p.push(walls[i].x, walls[i].z, m, hydrostatic(walls[i]), wall_kind[i], wall_body[i]);
+  for (std::size_t i = 0; i < walls.size(); ++i) p.push(walls[i].x, walls[i].z, m, hydrostatic(walls[i]), wall_kind[i], wall_body[i], wall_index[i]);
   out.n_fluid = fluid.size();
   out.n_boundary = walls.size();
   return out;

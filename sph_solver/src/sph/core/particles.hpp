@@ -2,7 +2,7 @@
 // Structure-of-arrays particle store. Every per-particle field lives in one vector so that a cell
 // reorder, a removal, a checkpoint or (later) an MPI migration touches all fields through one list.
 #include <cstdint>
-#include <functional>
+#include <tuple>
 #include <vector>
 
 #include "sph/core/types.hpp"
@@ -16,6 +16,7 @@ struct ParticleStore {
   std::vector<real> mass;           // mass per unit width (kg/m)
   std::vector<Kind> kind;
   std::vector<std::uint16_t> body;  // index of the moving body a Moving particle belongs to
+  std::vector<std::uint16_t> wall;  // 1 + index of the scene wall a boundary particle belongs to; 0 for fluid
   std::vector<std::uint32_t> id;    // stable identity across reorders, restarts and ranks
 
   // Integrator state: the previous level (Verlet) or the start of the step (symplectic, predictor-corrector).
@@ -27,7 +28,7 @@ struct ParticleStore {
 
   std::size_t size() const { return x.size(); }
   void resize(std::size_t n);
-  void push(pos_t px, pos_t pz, real m, real density, Kind k, std::uint16_t b = 0);
+  void push(pos_t px, pos_t pz, real m, real density, Kind k, std::uint16_t b = 0, std::uint16_t w = 0);
 
   // New order: particle new_i takes the fields of old particle order[new_i]. Applied to every field.
   void permute(const std::vector<std::uint32_t>& order);
@@ -35,9 +36,16 @@ struct ParticleStore {
   // Calls f on every field vector (as a type-erased visitor), for permute, removal and I/O.
   template <class F>
   void for_each_field(F&& f) {
-    f(x); f(z); f(vx); f(vz); f(rho); f(mass); f(kind); f(body); f(id);
+    f(x); f(z); f(vx); f(vz); f(rho); f(mass); f(kind); f(body); f(wall); f(id);
     f(x0); f(z0); f(vx0); f(vz0); f(rho0); f(tau_xx); f(tau_xz); f(tau_zz);
   }
+
+ private:
+  // One spare buffer per field type: permute() gathers into it and swaps, so that a reorder every step
+  // allocates nothing.
+  std::tuple<std::vector<pos_t>, std::vector<real>, std::vector<Kind>, std::vector<std::uint16_t>,
+             std::vector<std::uint32_t>>
+      spare_;
 };
 
 }  // namespace sph

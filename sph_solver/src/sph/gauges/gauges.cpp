@@ -6,8 +6,17 @@
 
 namespace sph {
 
-Gauges::Gauges(const Scene& scene) {
-  for (const auto& g : scene.gauges) series_.push_back({g, {}, {}, {}});
+Gauges::Gauges(const Scene& scene, const std::vector<Body>& bodies) {
+  for (const auto& g : scene.gauges) series_.push_back({g});
+  for (std::size_t b = 1; b < bodies.size(); ++b) {
+    if (!bodies[b].piston) continue;
+    GaugeSpec spec;
+    spec.name = bodies[b].name;
+    spec.kind = GaugeSpec::Kind::Paddle;
+    spec.wall = static_cast<int>(b);
+    spec.position = {bodies[b].face_x, 0};
+    series_.push_back({spec});
+  }
 }
 
 double Gauges::surface_level(const State& s, double x) {
@@ -41,7 +50,25 @@ void Gauges::sample(const State& s) {
         vz = ps.vz;
         break;
       }
-      case GaugeSpec::Kind::Elevation: v = surface_level(s, g.spec.position.x); break;
+      case GaugeSpec::Kind::Elevation: v = surface_level(s, g.spec.position.x) - g.spec.still_water_level; break;
+      case GaugeSpec::Kind::Force: {
+        const Vec2 f = wall_force(s.physics, s.grid, s.p, g.spec.wall, g.spec.seg_min.x, g.spec.seg_min.z,
+                                  g.spec.seg_max.x, g.spec.seg_max.z);
+        v = f.x;
+        vz = f.z;
+        break;
+      }
+      case GaugeSpec::Kind::Paddle: {
+        const Body& b = s.bodies[g.spec.wall];
+        const auto st = b.piston->state();
+        v = b.disp;
+        g.velocity.push_back(st.u);
+        g.correction.push_back(st.correction);
+        g.drift.push_back(st.drift);
+        const PistonSpec& ps = b.piston->spec();
+        g.eta_gauge.push_back(surface_level(s, b.face_x + b.disp + ps.gauge_distance) - b.gauge_zero);
+        break;
+      }
       case GaugeSpec::Kind::SurgeFront: {
         double front = -std::numeric_limits<double>::infinity();
         for (std::size_t i = 0; i < s.p.size(); ++i)
@@ -52,7 +79,7 @@ void Gauges::sample(const State& s) {
     }
     g.t.push_back(s.t);
     g.value.push_back(v);
-    if (g.spec.kind == GaugeSpec::Kind::Velocity) g.value_z.push_back(vz);
+    if (g.spec.kind == GaugeSpec::Kind::Velocity || g.spec.kind == GaugeSpec::Kind::Force) g.value_z.push_back(vz);
   }
 }
 

@@ -11,12 +11,16 @@ namespace sph {
 
 struct GaugeSeries {
   GaugeSpec spec;
-  std::vector<double> t, value, value_z;  // value_z: vertical velocity for velocity gauges
+  std::vector<double> t, value, value_z;  // value_z: vertical component (velocity, force)
+  // Paddle logs: velocity, absorption correction, drift correction, absorption-gauge elevation.
+  std::vector<double> velocity, correction, drift, eta_gauge;
 };
 
 class Gauges {
  public:
-  explicit Gauges(const Scene& scene);
+  // The scene's gauges, plus a paddle log for every wave-maker body.
+  Gauges() = default;
+  Gauges(const Scene& scene, const std::vector<Body>& bodies);
   void sample(const State& s);
   std::vector<GaugeSeries>& series() { return series_; }
   const std::vector<GaugeSeries>& series() const { return series_; }

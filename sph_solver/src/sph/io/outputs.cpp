@@ -101,11 +101,23 @@ void write_gauges(const fs::path& path, const std::vector<GaugeSeries>& series) 
         case GaugeSpec::Kind::Velocity: kind = "velocity"; units = "m/s"; grp.write("value_z", g.value_z); break;
         case GaugeSpec::Kind::Elevation: kind = "elevation"; units = "m (free-surface z)"; break;
         case GaugeSpec::Kind::SurgeFront: kind = "surge_front"; units = "m (from origin)"; break;
+        case GaugeSpec::Kind::Force: kind = "force"; units = "N/m (x; value_z: z)"; grp.write("value_z", g.value_z); break;
+        case GaugeSpec::Kind::Paddle:
+          kind = "paddle";
+          units = "m (displacement; velocity m/s, correction and drift m/s, eta_gauge m)";
+          grp.write("velocity", g.velocity);
+          grp.write("correction", g.correction);
+          grp.write("drift", g.drift);
+          grp.write("eta_gauge", g.eta_gauge);
+          break;
       }
       grp.attr("kind", std::string(kind));
       grp.attr("units", std::string(units));
       if (g.spec.kind == GaugeSpec::Kind::SurgeFront) grp.attr("origin", g.spec.origin);
-      else grp.attr("position", std::vector<double>{g.spec.position.x, g.spec.position.z});
+      else if (g.spec.kind == GaugeSpec::Kind::Force) {
+        grp.attr("wall", std::to_string(g.spec.wall));
+      } else grp.attr("position", std::vector<double>{g.spec.position.x, g.spec.position.z});
+      if (g.spec.kind == GaugeSpec::Kind::Elevation) grp.attr("still_water_level", g.spec.still_water_level);
     }
   }
   commit_file(tmp, path);

@@ -255,4 +255,37 @@ PointSample sample_point(const PhysicsOptions& opt, const CellGrid& grid, const 
   });
 }
 
+Vec2 wall_force(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, int wall, double lo_x,
+                double lo_z, double hi_x, double hi_z) {
+  return with_kernel(opt.kernel, opt.h, [&](auto kernel) {
+    const real supp2 = 4 * opt.h * opt.h, eta2 = 0.01f * opt.h * opt.h;
+    const bool artificial = opt.viscosity == ViscosityKind::Artificial;
+    double fx = 0, fz = 0;
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : fx, fz)
+    for (std::size_t b = 0; b < p.size(); ++b) {
+      if (p.wall[b] != wall || p.x[b] < lo_x || p.x[b] > hi_x || p.z[b] < lo_z || p.z[b] > hi_z) continue;
+      const real pb = opt.eos.pressure(p.rho[b]) / (p.rho[b] * p.rho[b]), cb = opt.eos.sound_speed(p.rho[b]);
+      const int cx = grid.cell_x(p.x[b]), cz = grid.cell_z(p.z[b]);
+      for (int dx = -1; dx <= 1; ++dx) {
+        const CellRange r = grid.column_range(cx + dx, cz - 1, cz + 1);
+        for (std::uint32_t j = r.begin; j < r.end; ++j) {
+          if (p.kind[j] != Kind::Fluid) continue;
+          const real rx = static_cast<real>(p.x[j] - p.x[b]), rz = static_cast<real>(p.z[j] - p.z[b]);
+          const real r2 = rx * rx + rz * rz;
+          if (r2 >= supp2 || r2 <= 0) continue;
+          const real fac = kernel.fac(std::sqrt(r2) * kernel.inv_h);
+          real pij = opt.eos.pressure(p.rho[j]) / (p.rho[j] * p.rho[j]) + pb;
+          const real vdotr = (p.vx[j] - p.vx[b]) * rx + (p.vz[j] - p.vz[b]) * rz;
+          if (artificial && vdotr < 0)
+            pij -= opt.alpha * (opt.eos.sound_speed(p.rho[j]) + cb) * (opt.h * vdotr / (r2 + eta2)) / (p.rho[j] + p.rho[b]);
+          const double k = static_cast<double>(p.mass[j]) * p.mass[b] * pij * fac;
+          fx += k * rx;
+          fz += k * rz;
+        }
+      }
+    }
+    return Vec2{static_cast<real>(fx), static_cast<real>(fz)};
+  });
+}
+
 }  // namespace sph

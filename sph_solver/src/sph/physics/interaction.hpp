@@ -61,4 +61,10 @@ struct PointSample {
 };
 PointSample sample_point(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, pos_t x, pos_t z);
 
+// Force per unit width exerted by the fluid on the boundary particles of one wall (1 + wall index) inside
+// the box [lo, hi]: the reaction to the pressure and artificial-viscosity terms the fluid feels from them,
+// F = sum_b sum_j m_j m_b (P_j/rho_j^2 + P_b/rho_b^2 + Pi_jb) grad_j W_jb (N/m).
+Vec2 wall_force(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, int wall, double lo_x,
+                double lo_z, double hi_x, double hi_z);
+
 }  // namespace sph

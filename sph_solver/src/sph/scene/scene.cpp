@@ -1,7 +1,9 @@
 #include "sph/scene/scene.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -157,9 +159,25 @@ void apply_override(toml::table& root, const std::string& text, const std::strin
   toml::table* t = &root;
   std::string rest = path;
   for (auto dot = rest.find('.'); dot != std::string::npos; dot = rest.find('.')) {
-    const std::string part = rest.substr(0, dot);
+    std::string part = rest.substr(0, dot);
     rest = rest.substr(dot + 1);
+    // "wall[1]" addresses the second [[wall]] table.
+    long index = -1;
+    if (const auto br = part.find('['); br != std::string::npos && part.back() == ']') {
+      try {
+        index = std::stol(part.substr(br + 1, part.size() - br - 2));
+      } catch (const std::exception&) {
+        index = -2;
+      }
+      part = part.substr(0, br);
+    }
     toml::node* n = t->get(part);
+    if (index != -1) {
+      toml::array* a = n ? n->as_array() : nullptr;
+      if (!a || index < 0 || static_cast<std::size_t>(index) >= a->size() || !a->get(index)->is_table())
+        throw SceneError(source + ": --set " + text + ": '" + part + "' has no table at index " + std::to_string(index));
+      n = a->get(index);
+    }
     if (!n) { t->insert(part, toml::table{}); n = t->get(part); }
     if (!n->is_table()) throw SceneError(source + ": --set " + text + ": '" + part + "' is not a section");
     t = n->as_table();
@@ -319,8 +337,55 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     w.region = read_region(s, true);
     w.layers = s.integer("layers", 3, 1, 20);
     Section m = s.table("motion");
-    const std::string mt = m.choice("type", "none", {"none", "sinusoidal"});
-    if (mt == "sinusoidal") {
+    const std::string mt = m.choice("type", "none", {"none", "sinusoidal", "piston"});
+    if (mt == "piston") {
+      w.motion.type = MotionSpec::Type::Piston;
+      PistonSpec& ps = w.motion.piston;
+      const std::string theory = m.choice("theory", "biesel", {"biesel", "madsen", "series"});
+      ps.theory = theory == "madsen" ? PistonSpec::Theory::Madsen : theory == "series" ? PistonSpec::Theory::Series : PistonSpec::Theory::Biesel;
+      ps.depth = m.required_number("depth", "m", 0, INFINITY, true);
+      ps.still_water_level = m.number("still_water_level", ps.depth, "m (z of the still-water surface)");
+      if (ps.theory == PistonSpec::Theory::Series) {
+        const std::string file = m.string("series_file", "");
+        if (file.empty()) m.fail("series_file", "missing; theory = \"series\" needs a CSV file of t and position (or velocity)");
+        ps.series_is_velocity = m.choice("series_kind", "position", {"position", "velocity"}) == "velocity";
+        std::filesystem::path fp(file);
+        if (fp.is_relative()) fp = std::filesystem::path(source).parent_path() / fp;
+        std::ifstream in(fp);
+        if (!in) m.fail("series_file", "cannot open " + fp.string());
+        std::string line;
+        int row = 0;
+        while (std::getline(in, line)) {
+          ++row;
+          if (line.empty() || line[0] == '#' || !(std::isdigit(static_cast<unsigned char>(line[0])) || line[0] == '-' || line[0] == '.')) continue;
+          std::replace(line.begin(), line.end(), ',', ' ');
+          std::istringstream ls(line);
+          double t, v;
+          if (!(ls >> t >> v) || !std::isfinite(t) || !std::isfinite(v))
+            m.fail("series_file", fp.string() + ":" + std::to_string(row) + ": expected two numbers (t, value)");
+          if (!ps.series_t.empty() && t <= ps.series_t.back())
+            m.fail("series_file", fp.string() + ":" + std::to_string(row) + ": times must increase");
+          ps.series_t.push_back(t);
+          ps.series_v.push_back(v);
+        }
+        if (ps.series_t.size() < 2) m.fail("series_file", fp.string() + ": needs at least two rows");
+        ps.period = m.number("period", 0, "s (for the drift-correction time scale)", 0, INFINITY);
+        ps.absorption = PistonSpec::Absorption::None;
+        if (m.has("absorption") && m.string("absorption", "none") != "none")
+          m.fail("absorption", "active absorption needs a target wave; with theory = \"series\" use \"none\"");
+      } else {
+        ps.height = m.required_number("height", "m", 0, INFINITY, true);
+        ps.period = m.required_number("period", "s", 0, INFINITY, true);
+        const std::string ab = m.choice("absorption", "long_wave", {"none", "long_wave", "linear"});
+        ps.absorption = ab == "none" ? PistonSpec::Absorption::None : ab == "linear" ? PistonSpec::Absorption::Linear : PistonSpec::Absorption::LongWave;
+      }
+      ps.phase = m.number("phase", 0, "rad");
+      ps.ramp_periods = m.number("ramp_periods", 2, "periods", 0, 1000);
+      ps.gauge_distance = m.number("gauge_distance", -1, "m", 0, INFINITY);  // default set below from h
+      ps.drift_fraction = m.number("drift_fraction", 0.1, "(of the stroke)", 0, 10, true);
+      ps.drift_periods = m.number("drift_periods", 10, "periods", 0, 1e6, true);
+      ps.max_acceleration = m.number("max_acceleration", 0, "m/s^2", 0, INFINITY);
+    } else if (mt == "sinusoidal") {
       w.motion.type = MotionSpec::Type::Sinusoidal;
       w.motion.amplitude = m.required_number("amplitude", "m", 0, INFINITY);
       w.motion.period = m.required_number("period", "s", 0, INFINITY, true);
@@ -340,18 +405,40 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     if (gs.name.empty()) s.fail("name", "missing; every gauge needs a name (its group in gauges.h5)");
     for (const auto& other : sc.gauges)
       if (other.name == gs.name) s.fail("name", "\"" + gs.name + "\" is used by another gauge");
-    const std::string kind = s.choice("kind", "pressure", {"pressure", "velocity", "elevation", "surge_front"});
-    if (kind == "surge_front") {
+    const std::string kind = s.choice("kind", "pressure", {"pressure", "velocity", "elevation", "surge_front", "force"});
+    if (kind == "force") {
+      gs.kind = GaugeSpec::Kind::Force;
+      const std::string wall = s.string("wall", "");
+      for (std::size_t i = 0; i < sc.walls.size(); ++i)
+        if (sc.walls[i].name == wall) gs.wall = static_cast<int>(i + 1);
+      if (!gs.wall) {
+        std::vector<std::string> names;
+        for (const auto& w : sc.walls) names.push_back(w.name);
+        s.fail("wall", "\"" + wall + "\" is not a wall of this scene; walls: " + Section::join(names));
+      }
+      if (s.has("min")) gs.seg_min = s.point("min", "m");
+      if (s.has("max")) gs.seg_max = s.point("max", "m");
+    } else if (kind == "surge_front") {
       gs.kind = GaugeSpec::Kind::SurgeFront;
       gs.origin = s.number("origin", 0, "m");
     } else if (kind == "elevation") {
       gs.kind = GaugeSpec::Kind::Elevation;
       gs.position = {s.required_number("x", "m"), 0};
+      gs.still_water_level = s.number("still_water_level", 0, "m (z subtracted from the surface level)");
     } else {
       gs.kind = kind == "velocity" ? GaugeSpec::Kind::Velocity : GaugeSpec::Kind::Pressure;
       gs.position = s.point("position", "m");
     }
     sc.gauges.push_back(gs);
+  });
+  each_table("damping", [&](Section& s) {
+    DampingSpec d;
+    d.x_start = s.required_number("x_start", "m");
+    d.x_end = s.required_number("x_end", "m");
+    if (d.x_end == d.x_start) s.fail("x_end", "must differ from x_start (the zone has no length)");
+    d.strength = s.number("strength", 0, "1/s", 0, INFINITY);
+    if (d.strength <= 0) s.fail("strength", "missing or zero; the relaxation rate at the zone's end, 1/s (e.g. 10/T)");
+    sc.damping.push_back(d);
   });
   top.finish();
 
@@ -379,7 +466,18 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
   const double gmag = std::hypot(g.x, g.z);
   const double column = top_z - bottom_z;
   if (sc.reference_depth <= 0) sc.reference_depth = column;
-  if (sc.expected_speed <= 0) sc.expected_speed = std::sqrt(2 * gmag * column);
+  if (sc.expected_speed <= 0) {
+    // Free fall over the tallest column, unless a wave-maker sets the flow: then linear theory's crest
+    // orbital speed (pi H/T) coth(kh) of the largest wave asked for.
+    double orbital = 0;
+    for (const auto& w : sc.walls)
+      if (w.motion.type == MotionSpec::Type::Piston && w.motion.piston.period > 0 && w.motion.piston.height > 0) {
+        const PistonSpec& ps = w.motion.piston;
+        const double k = wavenumber(2 * 3.141592653589793 / ps.period, ps.depth, gmag);
+        orbital = std::max(orbital, 3.141592653589793 * ps.height / ps.period / std::tanh(k * ps.depth));
+      }
+    sc.expected_speed = orbital > 0 ? orbital : std::sqrt(2 * gmag * column);
+  }
   const double c0 = has_c0 ? c0_given : sc.c0_coef * std::sqrt(gmag * sc.reference_depth);
   if (!(c0 > 0)) throw SceneError(source + ": physics.c0: resolves to zero; set physics.c0 or physics.reference_depth");
   if (c0 < 10 * sc.expected_speed)
@@ -388,6 +486,15 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
                      Section::fmt(10 * sc.expected_speed) + " m/s (raise physics.c0_coef or physics.c0)");
   po.dp = static_cast<real>(sc.dp);
   po.h = static_cast<real>(sc.h_factor * sc.dp);
+  for (auto& w : sc.walls) {
+    if (w.motion.type != MotionSpec::Type::Piston) continue;
+    PistonSpec& ps = w.motion.piston;
+    ps.gravity = gmag;
+    if (ps.gauge_distance < 0) ps.gauge_distance = 4 * po.h;  // a few smoothing lengths: clear of the paddle's kernel
+    if (w.region.shape != Region::Shape::Box)
+      throw SceneError(source + ": wall \"" + w.name + "\": a piston must be a box (its face is the box's max x)");
+    for (const std::string& warn : PistonWavemaker(ps).warnings()) sc.warnings.push_back("wall \"" + w.name + "\": " + warn);
+  }
   po.eos = TaitEOS(static_cast<real>(rho0), static_cast<real>(c0), static_cast<real>(gamma));
   for (const auto& gs : sc.gauges)
     if (gs.kind != GaugeSpec::Kind::SurgeFront && !inside_domain(gs.position.x, gs.kind == GaugeSpec::Kind::Elevation ? sc.domain_min.z : gs.position.z))

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sph/boundaries/piston_wavemaker.hpp"
 #include "sph/core/types.hpp"
 #include "sph/physics/interaction.hpp"
 
@@ -28,10 +29,11 @@ struct Region {
 };
 
 struct MotionSpec {
-  enum class Type { None, Sinusoidal };
+  enum class Type { None, Sinusoidal, Piston };
   Type type = Type::None;
-  double amplitude = 0, period = 1, phase = 0, ramp = 0;  // x-displacement = A sin(2 pi t/T + phase), ramped
+  double amplitude = 0, period = 1, phase = 0, ramp = 0;  // sinusoidal: A sin(2 pi t/T + phase), ramped
   Point direction{1, 0};
+  PistonSpec piston;                                       // piston: a wave-maker moving along x
 };
 
 struct WallSpec {
@@ -42,11 +44,20 @@ struct WallSpec {
 };
 
 struct GaugeSpec {
-  enum class Kind { Pressure, Velocity, Elevation, SurgeFront };
+  enum class Kind { Pressure, Velocity, Elevation, SurgeFront, Force, Paddle };  // Paddle: made for each piston
   std::string name;
   Kind kind = Kind::Pressure;
   Point position;      // pressure/velocity: the point; elevation: x of the vertical line
   double origin = 0;   // surge_front: x of the wall face the front is measured from
+  int wall = 0;        // force: 1 + index of the wall; paddle: the body index
+  Point seg_min{-1e300, -1e300}, seg_max{1e300, 1e300};  // force: the segment of that wall
+  double still_water_level = 0;  // elevation: reported as z - still_water_level
+};
+
+// Passive damping zone (as in DualSPHysics, Altomare et al. 2017): fluid velocity relaxed towards zero,
+// v <- v exp(-strength xi^2 dt), xi rising from 0 at x_start to 1 at x_end.
+struct DampingSpec {
+  double x_start = 0, x_end = 0, strength = 0;
 };
 
 enum class IntegratorKind { Verlet, Symplectic, PredictorCorrector };
@@ -75,6 +86,8 @@ struct Scene {
   std::vector<Region> fluid;
   std::vector<WallSpec> walls;
   std::vector<GaugeSpec> gauges;
+  std::vector<DampingSpec> damping;
+  std::vector<std::string> warnings;  // physics outside a theory's range: printed, recorded in summary.json
 
   std::string resolved_toml;   // the scene after overrides, as it ran
 };

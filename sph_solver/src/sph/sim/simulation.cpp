@@ -34,15 +34,24 @@ const char* diffusion_name(DiffusionKind d) {
 }  // namespace
 
 Simulation::Simulation(Scene scene, RunOptions options)
-    : scene_(std::move(scene)), opt_(std::move(options)), gauges_(scene_), snapshots_(opt_.out_dir) {
+    : scene_(std::move(scene)), opt_(std::move(options)), snapshots_(opt_.out_dir) {
   if (opt_.threads > 0) omp_set_num_threads(opt_.threads);
   state_.scene = &scene_;
   state_.physics = scene_.physics;
   state_.force = select_force_function(scene_.physics);
   integrator_ = make_integrator(scene_.integrator, scene_.verlet_euler_every);
   state_.bodies.resize(1);
-  for (const auto& w : scene_.walls)
-    if (w.motion.type != MotionSpec::Type::None) state_.bodies.push_back({w.motion, 0});
+  for (const auto& w : scene_.walls) {
+    if (w.motion.type == MotionSpec::Type::None) continue;
+    Body b;
+    b.motion = w.motion;
+    b.name = w.name;
+    b.face_x = w.region.max.x;
+    if (w.motion.type == MotionSpec::Type::Piston) b.piston.emplace(w.motion.piston);
+    state_.bodies.push_back(std::move(b));
+  }
+  gauges_ = Gauges(scene_, state_.bodies);
+  for (const auto& w : scene_.warnings) std::fprintf(stderr, "sph: warning: %s\n", w.c_str());
 }
 
 void Simulation::make_grid() {
@@ -50,7 +59,8 @@ void Simulation::make_grid() {
   // ones), so that a coarser dp never pushes wall layers out of the grid.
   double x0 = scene_.domain_min.x, z0 = scene_.domain_min.z, x1 = scene_.domain_max.x, z1 = scene_.domain_max.z;
   double travel = 0;
-  for (const Body& b : state_.bodies) travel = std::max(travel, std::abs(b.motion.amplitude) * 2);
+  for (const Body& b : state_.bodies)
+    travel = std::max({travel, std::abs(b.motion.amplitude) * 2, b.piston ? 2 * b.piston->stroke() + 2 * b.motion.piston.depth : 0.0});
   for (std::size_t i = 0; i < state_.p.size(); ++i) {
     if (state_.p.kind[i] == Kind::Fluid) continue;
     const double pad = state_.p.kind[i] == Kind::Moving ? travel : 0;
@@ -71,6 +81,7 @@ void Simulation::initialise() {
   stats_.initial_fluid_mass = fluid_mass();
   state_.place_bodies(0);
   state_.evaluate();
+  state_.zero_wavemaker_gauges();
   if (!state_.lost.empty())
     throw SceneError(scene_.source + ": " + std::to_string(state_.lost.size()) +
                      " particles start outside the domain; enlarge domain.min/max");
@@ -181,8 +192,14 @@ void Simulation::write_checkpoint() {
     dg.attr("max_acc", static_cast<double>(d.max_acc));
     dg.attr("dt_cv", static_cast<double>(d.dt_cv));
     std::vector<double> disp;
-    for (const Body& b : state_.bodies) disp.push_back(b.disp);
+    std::vector<double> piston_state;  // t, x, u, mean, correction, drift, gauge zero per body
+    for (const Body& b : state_.bodies) {
+      disp.push_back(b.disp);
+      const auto ps = b.piston ? b.piston->state() : PistonWavemaker::State{};
+      piston_state.insert(piston_state.end(), {ps.t, ps.x, ps.u, ps.mean, ps.correction, ps.drift, b.gauge_zero});
+    }
     f.write("body_displacement", disp);
+    f.write("piston_state", piston_state);
     H5Group lg = f.group("lost");
     std::vector<std::uint32_t> ids;
     std::vector<double> lx, lz;
@@ -193,6 +210,8 @@ void Simulation::write_checkpoint() {
     for (const auto& s : gauges_.series()) {
       H5Group g1 = gg.group(s.spec.name);
       g1.write("t", s.t); g1.write("value", s.value); g1.write("value_z", s.value_z);
+      g1.write("velocity", s.velocity); g1.write("correction", s.correction);
+      g1.write("drift", s.drift); g1.write("eta_gauge", s.eta_gauge);
     }
     H5Group sg = f.group("snapshots");
     std::vector<std::uint32_t> sizes(snapshots_.sizes().begin(), snapshots_.sizes().end());
@@ -228,7 +247,15 @@ void Simulation::read_checkpoint() {
   n_fluid0_ = static_cast<std::size_t>(f.attr_double("n_fluid0"));
   n_boundary_ = static_cast<std::size_t>(f.attr_double("n_boundary"));
   const auto disp = f.read<double>("body_displacement");
-  for (std::size_t b = 0; b < state_.bodies.size() && b < disp.size(); ++b) state_.bodies[b].disp = disp[b];
+  const auto ps = f.read<double>("piston_state");
+  if (disp.size() != state_.bodies.size() || ps.size() != 7 * disp.size())
+    throw IoError(path.string() + ": moving bodies differ from the scene's");
+  for (std::size_t b = 0; b < state_.bodies.size(); ++b) {
+    state_.bodies[b].disp = disp[b];
+    const double* q = &ps[7 * b];
+    if (state_.bodies[b].piston) state_.bodies[b].piston->restore({q[0], q[1], q[2], q[3], q[4], q[5]});
+    state_.bodies[b].gauge_zero = q[6];
+  }
   const H5Group lg = f.open_group("lost");
   const auto ids = lg.read<std::uint32_t>("id");
   const auto lx = lg.read<double>("x"), lz = lg.read<double>("z");
@@ -238,6 +265,8 @@ void Simulation::read_checkpoint() {
   for (auto& s : gauges_.series()) {
     const H5Group g1 = gg.open_group(s.spec.name);
     s.t = g1.read<double>("t"); s.value = g1.read<double>("value"); s.value_z = g1.read<double>("value_z");
+    s.velocity = g1.read<double>("velocity"); s.correction = g1.read<double>("correction");
+    s.drift = g1.read<double>("drift"); s.eta_gauge = g1.read<double>("eta_gauge");
   }
   const H5Group sg = f.open_group("snapshots");
   const auto st = sg.read<double>("t");
@@ -314,6 +343,7 @@ void Simulation::write_summary(double wall_this_run) const {
       {"kernel", kernel_name(scene_.physics.kernel)},
       {"viscosity", viscosity_name(scene_.physics.viscosity)},
       {"density_diffusion", diffusion_name(scene_.physics.diffusion)},
+      {"warnings", scene_.warnings},
       {"outputs", {{"gauges", gauges_.empty() ? "" : "gauges.h5"}, {"snapshots", snapshots_.count()},
                    {"xdmf", snapshots_.count() ? "particles.xdmf" : ""}}},
   };
@@ -335,7 +365,9 @@ int Simulation::run() {
     const double dt_force = state_.d.max_acc > 0 ? std::sqrt(h / state_.d.max_acc) : 1e30;
     const double dt_stable = scene_.cfl * std::min<double>(dt_force, state_.d.dt_cv);
     const double dt = std::min(dt_stable, t_end - state_.t);
+    state_.steer_wavemakers(dt);
     integrator_->step(state_, dt);
+    state_.apply_damping(dt);
     state_.t += dt;
     ++state_.step;
     ++steps_this_run_;

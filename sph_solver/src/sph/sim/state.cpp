@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "sph/gauges/gauges.hpp"
+
 namespace sph {
 
 namespace {
@@ -14,12 +16,14 @@ double ramp_factor(const MotionSpec& m, double t) {
 }  // namespace
 
 double Body::displacement(double t) const {
+  if (piston) return piston->position_at(t);
   if (motion.type != MotionSpec::Type::Sinusoidal) return 0;
   const double w = kTwoPi / motion.period;
   return ramp_factor(motion, t) * motion.amplitude * (std::sin(w * t + motion.phase) - std::sin(motion.phase));
 }
 
 double Body::velocity(double t) const {
+  if (piston) return piston->velocity();
   if (motion.type != MotionSpec::Type::Sinusoidal) return 0;
   // Central difference of the displacement keeps position and velocity consistent through the ramp.
   const double e = 1e-6 * motion.period;
@@ -63,6 +67,50 @@ void State::clamp_boundary_density() {
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < p.size(); ++i)
     if (p.kind[i] != Kind::Fluid && p.rho[i] < rho0) p.rho[i] = rho0;
+}
+
+}  // namespace sph
+
+namespace sph {
+
+void State::steer_wavemakers(double dt) {
+  for (std::size_t b = 1; b < bodies.size(); ++b) {
+    Body& body = bodies[b];
+    if (!body.piston) continue;
+    const PistonSpec& ps = body.piston->spec();
+    const double x_gauge = body.face_x + body.disp + ps.gauge_distance;
+    const double eta = ps.absorption == PistonSpec::Absorption::None
+                           ? NAN
+                           : Gauges::surface_level(*this, x_gauge) - body.gauge_zero;
+    body.piston->begin_step(t, dt, eta);
+  }
+}
+
+void State::zero_wavemaker_gauges() {
+  for (std::size_t b = 1; b < bodies.size(); ++b) {
+    Body& body = bodies[b];
+    if (!body.piston) continue;
+    const PistonSpec& ps = body.piston->spec();
+    const double level = Gauges::surface_level(*this, body.face_x + body.disp + ps.gauge_distance);
+    body.gauge_zero = std::isfinite(level) ? level : ps.still_water_level;
+  }
+}
+
+void State::apply_damping(double dt) {
+  for (const DampingSpec& zone : scene->damping) {
+    const double lo = std::min(zone.x_start, zone.x_end), hi = std::max(zone.x_start, zone.x_end);
+    const double len = zone.x_end - zone.x_start;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.kind[i] != Kind::Fluid || p.x[i] < lo || p.x[i] > hi) continue;
+      const double xi = (p.x[i] - zone.x_start) / len;
+      const real f = static_cast<real>(std::exp(-zone.strength * xi * xi * dt));
+      p.vx[i] *= f;
+      p.vz[i] *= f;
+      p.vx0[i] *= f;  // the Verlet scheme's previous level, or it would undo the damping
+      p.vz0[i] *= f;
+    }
+  }
 }
 
 }  // namespace sph

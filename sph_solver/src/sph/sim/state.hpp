@@ -2,6 +2,7 @@
 // Everything a time step reads and writes, with the two operations every integrator needs:
 // evaluate() (sort into cells, then the interaction pass) and place_bodies(t) (prescribed motion).
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "sph/core/cell_grid.hpp"
@@ -13,7 +14,11 @@ namespace sph {
 
 struct Body {
   MotionSpec motion;
-  double disp = 0;  // current displacement along motion.direction (m)
+  double disp = 0;                        // current displacement along motion.direction (m)
+  double face_x = 0;                      // piston: x of the paddle face at rest
+  double gauge_zero = NAN;                // piston: still level its absorption gauge read at t = 0 (z, m)
+  std::string name;
+  std::optional<PistonWavemaker> piston;  // set for a wave-maker: its motion is decided step by step
 
   double displacement(double t) const;
   double velocity(double t) const;
@@ -35,6 +40,14 @@ struct State {
 
   void evaluate();
   void place_bodies(double time);
+  // Wave-makers read their absorption gauges and fix their velocity for the step [t, t + dt].
+  void steer_wavemakers(double dt);
+  // Zeroes each wave-maker's gauge on the still water at the start, as a laboratory gauge is: the
+  // kernel-sum surface of a coarse particle lattice sits a fraction of dp off the nominal level, and an
+  // uncorrected offset would drive the paddle steadily through the absorption term.
+  void zero_wavemaker_gauges();
+  // Passive damping zones: fluid velocities relaxed over the step.
+  void apply_damping(double dt);
   // Dynamic boundary particles never go below rho0 (no suction on walls), as in SPHysics.
   void clamp_boundary_density();
 };

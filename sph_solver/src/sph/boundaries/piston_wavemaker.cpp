@@ -1,0 +1,158 @@
+#include "sph/boundaries/piston_wavemaker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace sph {
+
+namespace {
+constexpr double kPiD = 3.141592653589793;
+}
+
+double wavenumber(double omega, double depth, double g) {
+  const double k0h = omega * omega * depth / g;
+  double kh = k0h / std::pow(1 - std::exp(-std::pow(k0h, 1.2475)), 1 / 2.4950);  // Guo (2002)
+  for (int i = 0; i < 50; ++i) {
+    const double f = kh * std::tanh(kh) - k0h;
+    const double df = std::tanh(kh) + kh / (std::cosh(kh) * std::cosh(kh));
+    const double step = f / df;
+    kh -= step;
+    if (std::abs(step) < 1e-14 * kh) break;
+  }
+  return kh / depth;
+}
+
+PistonWavemaker::PistonWavemaker(PistonSpec spec) : spec_(std::move(spec)) {
+  if (spec_.period > 0 && spec_.depth > 0) {
+    omega_ = 2 * kPiD / spec_.period;
+    k_ = sph::wavenumber(omega_, spec_.depth, spec_.gravity);
+    const double kh = k_ * spec_.depth;
+    m1_ = 2 * (std::cosh(2 * kh) - 1) / (std::sinh(2 * kh) + 2 * kh);
+    stroke_ = spec_.height / m1_;
+    if (spec_.theory == PistonSpec::Theory::Madsen) {
+      const double s = std::sinh(kh);
+      second_ = spec_.height * spec_.height / (32 * spec_.depth) * (3 * std::cosh(kh) / (s * s * s) - 2 / m1_);
+    }
+  }
+}
+
+double PistonWavemaker::ramp(double t) const {
+  const double tr = spec_.ramp_periods * spec_.period;
+  if (tr <= 0 || t >= tr) return 1;
+  return t <= 0 ? 0 : 0.5 * (1 - std::cos(kPiD * t / tr));
+}
+
+double PistonWavemaker::ramp_rate(double t) const {
+  const double tr = spec_.ramp_periods * spec_.period;
+  if (tr <= 0 || t >= tr || t <= 0) return 0;
+  return 0.5 * kPiD / tr * std::sin(kPiD * t / tr);
+}
+
+double PistonWavemaker::series_value(double t) const {
+  const auto& ts = spec_.series_t;
+  const auto& vs = spec_.series_v;
+  if (ts.empty()) return 0;
+  if (t <= ts.front()) return vs.front();
+  if (t >= ts.back()) return vs.back();
+  const auto it = std::upper_bound(ts.begin(), ts.end(), t);
+  const std::size_t i = static_cast<std::size_t>(it - ts.begin());
+  const double w = (t - ts[i - 1]) / (ts[i] - ts[i - 1]);
+  return vs[i - 1] + w * (vs[i] - vs[i - 1]);
+}
+
+double PistonWavemaker::target_position(double t) const {
+  if (spec_.theory == PistonSpec::Theory::Series) {
+    if (!spec_.series_is_velocity) return series_value(t);
+    // Trapezoidal integral of the velocity series up to t.
+    const auto& ts = spec_.series_t;
+    double x = 0;
+    for (std::size_t i = 1; i < ts.size() && ts[i - 1] < t; ++i) {
+      const double t1 = std::min(ts[i], t);
+      x += 0.5 * (spec_.series_v[i - 1] + series_value(t1)) * (t1 - ts[i - 1]);
+    }
+    return x;
+  }
+  const double a = omega_ * t + spec_.phase;
+  return ramp(t) * (0.5 * stroke_ * std::sin(a) + second_ * std::sin(2 * a));
+}
+
+double PistonWavemaker::target_velocity(double t) const {
+  if (spec_.theory == PistonSpec::Theory::Series) {
+    if (spec_.series_is_velocity) return series_value(t);
+    const double e = 1e-4;
+    return (series_value(t + e) - series_value(t - e)) / (2 * e);
+  }
+  const double a = omega_ * t + spec_.phase;
+  const double x = 0.5 * stroke_ * std::sin(a) + second_ * std::sin(2 * a);
+  const double v = omega_ * (0.5 * stroke_ * std::cos(a) + 2 * second_ * std::cos(2 * a));
+  return ramp(t) * v + ramp_rate(t) * x;
+}
+
+double PistonWavemaker::target_elevation(double t, double x) const {
+  if (spec_.theory == PistonSpec::Theory::Series || omega_ == 0) return 0;  // no theory for a user signal
+  // The generated wave is in phase with the paddle velocity at the paddle: eta = H/2 cos(wt + phase - kx).
+  const double a = omega_ * t + spec_.phase - k_ * x;
+  double eta = 0.5 * spec_.height * std::cos(a);
+  if (spec_.theory == PistonSpec::Theory::Madsen) {
+    const double kh = k_ * spec_.depth, s = std::sinh(kh);
+    eta += spec_.height * spec_.height * k_ / 16 * std::cosh(kh) * (2 + std::cosh(2 * kh)) / (s * s * s) * std::cos(2 * a);
+  }
+  return ramp(t) * eta;
+}
+
+void PistonWavemaker::begin_step(double t, double dt, double eta_measured) {
+  x_ = position_at(t);
+  t_ = t;
+  double u = target_velocity(t);
+  correction_ = 0;
+  if (spec_.absorption != PistonSpec::Absorption::None && std::isfinite(eta_measured)) {
+    const double gain = spec_.absorption == PistonSpec::Absorption::Linear && m1_ > 0
+                            ? omega_ / m1_
+                            : std::sqrt(spec_.gravity / spec_.depth);
+    // The gauge moves with the paddle: its distance from the paddle's mean position changes with x_.
+    correction_ = gain * (target_elevation(t, spec_.gauge_distance + x_) - eta_measured);
+    u += correction_;
+  }
+  // Drift correction: a running mean over drift_periods; beyond drift_fraction of the stroke it is pulled
+  // back on the same time scale, switched on smoothly between one and two times that fraction.
+  const double tau = spec_.drift_periods * std::max(spec_.period, 1e-9);
+  mean_ += (x_ - mean_) * std::min(1.0, dt / tau);
+  const double limit = spec_.drift_fraction * std::max(stroke_, 1e-12);
+  const double over = std::clamp((std::abs(mean_) - limit) / limit, 0.0, 1.0);
+  drift_ = -over * over * (3 - 2 * over) * mean_ / tau;
+  u += drift_;
+  if (spec_.max_acceleration > 0) u = std::clamp(u, u_ - spec_.max_acceleration * dt, u_ + spec_.max_acceleration * dt);
+  u_ = u;
+}
+
+void PistonWavemaker::restore(const State& s) {
+  t_ = s.t; x_ = s.x; u_ = s.u; mean_ = s.mean; correction_ = s.correction; drift_ = s.drift;
+}
+
+double PistonWavemaker::ursell() const {
+  if (k_ <= 0) return 0;
+  const double L = 2 * kPiD / k_;
+  return spec_.height * L * L / std::pow(spec_.depth, 3);
+}
+
+std::vector<std::string> PistonWavemaker::warnings() const {
+  std::vector<std::string> w;
+  if (spec_.theory == PistonSpec::Theory::Series || k_ <= 0) return w;
+  std::ostringstream s;
+  if (spec_.theory == PistonSpec::Theory::Madsen && ursell() > 26.3) {
+    s << "Ursell number H L^2/h^3 = " << ursell() << " exceeds 26.3 (8 pi^2/3): second-order Stokes theory is outside its range";
+    w.push_back(s.str());
+    s.str("");
+  }
+  const double L = 2 * kPiD / k_;
+  const double miche = 0.142 * std::tanh(k_ * spec_.depth);  // Miche (1944) breaking limit H/L
+  if (spec_.height / L > 0.8 * miche) {
+    s << "steepness H/L = " << spec_.height / L << " is above 80 % of the breaking limit " << miche << " (Miche 1944)";
+    w.push_back(s.str());
+  }
+  return w;
+}
+
+}  // namespace sph

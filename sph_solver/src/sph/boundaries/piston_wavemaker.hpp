@@ -1,0 +1,74 @@
+#pragma once
+// Piston wave-maker of the numerical flume:
+//  - Biesel (1951) first-order transfer function: stroke S = H/m1, m1 = 2(cosh 2kh - 1)/(sinh 2kh + 2kh),
+//    X(t) = S/2 sin(wt + phase);
+//  - Madsen (1971) second-order correction that suppresses the free second harmonic:
+//    X2(t) = H^2/(32 h) (3 cosh kh / sinh^3 kh - 2/m1) sin(2wt + 2 phase);
+//  - a paddle signal read from a time series (position or velocity);
+//  - active absorption (Schaffer & Klopman 2000 in its long-wave form, as in SPHyCE/Didier et al. 2016):
+//    u_corr = G (eta_target - eta_measured) at a gauge moving with the paddle, G = sqrt(g/h), or the exact
+//    linear piston gain w/m1 at the wave frequency;
+//  - drift correction pulling the paddle's running mean back to zero, and an acceleration limit.
+// The paddle velocity is decided once per time step from the gauge reading at the start of the step.
+#include <string>
+#include <vector>
+
+namespace sph {
+
+// Linear dispersion: k from w and h (Newton from the Guo 2002 explicit start).
+double wavenumber(double omega, double depth, double g = 9.81);
+
+struct PistonSpec {
+  enum class Theory { Biesel, Madsen, Series };
+  enum class Absorption { None, LongWave, Linear };
+  Theory theory = Theory::Biesel;
+  double height = 0, period = 0, depth = 0, phase = 0, ramp_periods = 2;
+  double still_water_level = 0;       // z of the still-water surface
+  Absorption absorption = Absorption::LongWave;
+  double gauge_distance = 0;          // absorption gauge, in front of the paddle face (m)
+  double drift_fraction = 0.1;        // of the stroke, before the drift correction acts
+  double drift_periods = 10;          // time scale of the drift correction and its running mean, periods
+  double max_acceleration = 0;        // m/s^2; 0 = no limit
+  std::vector<double> series_t, series_v;  // Series: time and position or velocity
+  bool series_is_velocity = false;
+  double gravity = 9.81;
+};
+
+class PistonWavemaker {
+ public:
+  explicit PistonWavemaker(PistonSpec spec);
+
+  // Target (generation) signal, ramped: paddle position and velocity, and the free surface it makes at a
+  // distance x in front of the paddle (linear + second-order bound harmonic for Madsen).
+  double target_position(double t) const;
+  double target_velocity(double t) const;
+  double target_elevation(double t, double x) const;
+
+  // Decides the paddle velocity over [t, t + dt] from the elevation measured at the absorption gauge
+  // (relative to still water; NaN if the gauge is dry), then advances the position.
+  void begin_step(double t, double dt, double eta_measured);
+  double position_at(double t) const { return x_ + u_ * (t - t_); }
+  double velocity() const { return u_; }
+
+  double wavenumber() const { return k_; }
+  double stroke() const { return stroke_; }
+  double m1() const { return m1_; }
+  double ursell() const;
+  std::vector<std::string> warnings() const;
+  const PistonSpec& spec() const { return spec_; }
+
+  // State for checkpoints and logs.
+  struct State { double t, x, u, mean, correction, drift; };
+  State state() const { return {t_, x_, u_, mean_, correction_, drift_}; }
+  void restore(const State& s);
+
+ private:
+  double ramp(double t) const;
+  double ramp_rate(double t) const;
+  double series_value(double t) const;
+  PistonSpec spec_;
+  double omega_ = 0, k_ = 0, m1_ = 1, stroke_ = 0, second_ = 0;
+  double t_ = 0, x_ = 0, u_ = 0, mean_ = 0, correction_ = 0, drift_ = 0;
+};
+
+}  // namespace sph

@@ -1,0 +1,128 @@
+// Piston wave-maker: transfer functions against their formulas, consistent position and velocity,
+// and the sign and size of the absorption, drift and acceleration-limit corrections.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sph/boundaries/piston_wavemaker.hpp"
+
+using namespace sph;
+
+namespace {
+PistonSpec flume(PistonSpec::Theory theory) {
+  PistonSpec s;
+  s.theory = theory;
+  s.height = 2; s.period = 7; s.depth = 10; s.ramp_periods = 2; s.still_water_level = 10;
+  s.absorption = PistonSpec::Absorption::None;
+  return s;
+}
+}  // namespace
+
+TEST(Wavemaker, DispersionRelationHolds) {
+  for (double T : {2.0, 4.0, 7.0, 12.0, 30.0}) {
+    const double w = 2 * M_PI / T, k = wavenumber(w, 10);
+    EXPECT_NEAR(w * w, 9.81 * k * std::tanh(k * 10), 1e-10 * w * w) << T;
+  }
+}
+
+TEST(Wavemaker, BieselStrokeMatchesTransferFunction) {
+  const PistonWavemaker p(flume(PistonSpec::Theory::Biesel));
+  const double kh = p.wavenumber() * 10;
+  EXPECT_NEAR(p.m1(), 2 * (std::cosh(2 * kh) - 1) / (std::sinh(2 * kh) + 2 * kh), 1e-12);
+  EXPECT_NEAR(p.stroke(), 2 / p.m1(), 1e-12);
+  EXPECT_NEAR(p.stroke(), 1.9464, 1e-3);  // T = 7 s, h = 10 m
+  // After the ramp the paddle swings +-S/2.
+  double lo = 1e9, hi = -1e9;
+  for (double t = 20; t < 27; t += 0.01) { lo = std::min(lo, p.target_position(t)); hi = std::max(hi, p.target_position(t)); }
+  EXPECT_NEAR(hi - lo, p.stroke(), 1e-3);
+  EXPECT_EQ(p.target_position(0), 0);
+}
+
+TEST(Wavemaker, VelocityIsTheDerivativeOfPosition) {
+  for (auto th : {PistonSpec::Theory::Biesel, PistonSpec::Theory::Madsen}) {
+    const PistonWavemaker p(flume(th));
+    for (double t : {0.5, 3.0, 7.0, 13.9, 20.0}) {
+      const double e = 1e-5;
+      EXPECT_NEAR(p.target_velocity(t), (p.target_position(t + e) - p.target_position(t - e)) / (2 * e), 1e-6) << t;
+    }
+  }
+}
+
+TEST(Wavemaker, MadsenAddsTheSecondOrderTerm) {
+  const PistonWavemaker b(flume(PistonSpec::Theory::Biesel)), m(flume(PistonSpec::Theory::Madsen));
+  const double kh = b.wavenumber() * 10, s = std::sinh(kh);
+  const double a2 = 4.0 / (32 * 10) * (3 * std::cosh(kh) / (s * s * s) - 2 / b.m1());
+  const double t = 30.0, w = 2 * M_PI / 7;
+  EXPECT_NEAR(m.target_position(t) - b.target_position(t), a2 * std::sin(2 * w * t), 1e-12);
+  EXPECT_LT(m.ursell(), 26.3);
+  EXPECT_TRUE(m.warnings().empty());
+}
+
+TEST(Wavemaker, WarnsOutsideTheTheorysRange) {
+  PistonSpec s = flume(PistonSpec::Theory::Madsen);
+  s.period = 20;  // long wave in 10 m: Ursell number far above 26.3
+  EXPECT_FALSE(PistonWavemaker(s).warnings().empty());
+  s = flume(PistonSpec::Theory::Biesel);
+  s.height = 6; s.period = 4;  // H/L = 0.24: beyond breaking
+  EXPECT_FALSE(PistonWavemaker(s).warnings().empty());
+}
+
+TEST(Wavemaker, AbsorptionOpposesAnExcessElevation) {
+  PistonSpec s = flume(PistonSpec::Theory::Biesel);
+  s.absorption = PistonSpec::Absorption::LongWave;
+  s.gauge_distance = 1;
+  PistonWavemaker p(s);
+  const double t = 30;
+  PistonWavemaker q(s);
+  p.begin_step(t, 1e-3, p.target_elevation(t, 1));          // reads exactly the target: no correction
+  q.begin_step(t, 1e-3, q.target_elevation(t, 1) + 0.1);    // 0.1 m too high: the paddle backs off
+  EXPECT_NEAR(p.velocity(), p.target_velocity(t), 1e-12);
+  EXPECT_NEAR(q.velocity() - p.velocity(), -std::sqrt(9.81 / 10) * 0.1, 1e-12);
+  s.absorption = PistonSpec::Absorption::Linear;
+  PistonWavemaker r(s);
+  r.begin_step(t, 1e-3, r.target_elevation(t, 1) + 0.1);
+  EXPECT_NEAR(r.velocity() - p.velocity(), -(2 * M_PI / 7) / r.m1() * 0.1, 1e-12);
+}
+
+TEST(Wavemaker, DriftCorrectionPullsThePaddleBack) {
+  PistonSpec s = flume(PistonSpec::Theory::Biesel);
+  s.absorption = PistonSpec::Absorption::LongWave;
+  s.height = 1e-6;  // practically no wave: only the corrections move the paddle
+  PistonWavemaker p(s);
+  // A gauge that always reads 5 cm low pushes the paddle forward; the drift correction must bound it.
+  double t = 0;
+  const double dt = 0.01;
+  for (int i = 0; i < 100000; ++i, t += dt) p.begin_step(t, dt, -0.05);
+  const double push = std::sqrt(9.81 / 10) * 0.05;
+  EXPECT_NEAR(p.velocity(), 0, 0.05 * push);  // the drift term has come to balance the push
+  EXPECT_LT(std::abs(p.position_at(t)), 0.5 * push * 10 * 7 * 3);
+}
+
+TEST(Wavemaker, AccelerationLimitIsRespected) {
+  PistonSpec s = flume(PistonSpec::Theory::Biesel);
+  s.ramp_periods = 0;
+  s.max_acceleration = 0.5;
+  PistonWavemaker p(s);
+  const double dt = 0.01;
+  double u_prev = 0;
+  for (double t = 0; t < 10; t += dt) {
+    p.begin_step(t, dt, NAN);
+    EXPECT_LE(std::abs(p.velocity() - u_prev), 0.5 * dt + 1e-12);
+    u_prev = p.velocity();
+  }
+}
+
+TEST(Wavemaker, SeriesSignalIsInterpolatedAndIntegrated) {
+  PistonSpec s;
+  s.theory = PistonSpec::Theory::Series;
+  s.depth = 1;
+  s.series_t = {0, 1, 2};
+  s.series_v = {0, 0.2, 0.2};
+  s.series_is_velocity = true;
+  const PistonWavemaker v(s);
+  EXPECT_NEAR(v.target_velocity(0.5), 0.1, 1e-12);
+  EXPECT_NEAR(v.target_position(2), 0.1 + 0.2, 1e-12);  // trapezoid: 0.1 over [0,1], 0.2 over [1,2]
+  s.series_is_velocity = false;
+  const PistonWavemaker x(s);
+  EXPECT_NEAR(x.target_position(1.5), 0.2, 1e-12);
+}
