@@ -45,6 +45,21 @@ def test_still_tank_stays_hydrostatic_and_still(still_tank_run: Path) -> None:
     assert summary["status"] == "ok" and summary["particles_lost"] == 0
 
 
+def test_still_tank_wall_forces(still_tank_run: Path) -> None:
+    # Force gauges on the tank's segments against statics (measured at dp = 0.04 m: bottom -0.01 %,
+    # right wall -2.0 %, the corner particles below the bed taking the rest).
+    with h5py.File(still_tank_run / "gauges.h5") as f:
+        assert f["F_bottom"].attrs["kind"] == "force"
+        t = f["F_bottom/t"][:]
+        last = t > 0.9 * t[-1]
+        bottom_x, bottom_z = f["F_bottom/value"][:][last].mean(), f["F_bottom/value_z"][:][last].mean()
+        right_x = f["F_right/value"][:][last].mean()
+    weight = 1000 * 9.81 * 1.0 * 2.0
+    assert bottom_z == pytest.approx(-weight, rel=0.01)
+    assert abs(bottom_x) < 1e-3 * weight
+    assert right_x == pytest.approx(1000 * 9.81 * 1.0**2 / 2, rel=0.05)
+
+
 def test_dam_break_surge_front(dam_break_run: Path) -> None:
     # Short variant at a/dp = 25. Measured here: 11.2 % mean error (the model leads the experiments,
     # which have a gate and bed friction). Stated tolerance for this coarse variant: 15 %; never ahead of Ritter.

@@ -14,7 +14,7 @@ import numpy as np
 
 from . import REPO_ROOT
 from .sph_run import run_sph
-from .validation import dam_break, still_tank
+from .validation import dam_break, still_tank, wave_flume, wave_reflection
 
 SCENES = REPO_ROOT / "scenes"
 RUNS = REPO_ROOT / "runs" / "validation"
@@ -61,12 +61,51 @@ def validate_still_tank(out: Path) -> bool:
     return passed
 
 
+def validate_wave_flume(out: Path) -> bool:
+    run = run_sph(SCENES / "wave_flume.toml", RUNS / "wave_flume")
+    c = wave_flume.analyse(run.out_dir / "gauges.h5", height=2.0, period=7.0, depth=10.0)
+    e1, e2 = c.height_error_at(c.wavelength), c.height_error_at(2 * c.wavelength)
+    passed = run.ok and abs(e1) <= 0.05 and abs(e2) <= 0.05 and c.loss_over_3L <= 0.05 and c.free_to_bound <= 0.10
+    (out / "wave_flume.json").write_text(json.dumps({
+        "case": "wave_flume", "criteria": "H1 at 1 L and 2 L within ±5 %; loss over 3 L <= 5 %; free/bound 2nd harmonic <= 10 %",
+        "passed": passed, "height_error_1L": e1, "height_error_2L": e2, "loss_over_3L": c.loss_over_3L,
+        "decay_per_wavelength": c.decay_per_wavelength, "free_to_bound_second_harmonic": c.free_to_bound,
+        "gauges": [{"name": g.name, "x": g.x, "height": g.height, "window": g.window} for g in c.gauges],
+        "summary": run.summary}, indent=1))
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot([g.x / c.wavelength for g in c.gauges], [g.height for g in c.gauges], "o-", label="SPH first harmonic")
+    ax.axhline(2.0, color="k", ls=":", label="target")
+    ax.axhspan(1.9, 2.1, color="0.9", label="±5 %")
+    ax.set(xlabel="x / L", ylabel="H1 (m)", ylim=(0, 2.4))
+    ax.legend()
+    fig.savefig(out / "wave_flume.png", dpi=120, bbox_inches="tight")
+    print(f"wave_flume: H1 error {100 * e1:+.1f} % at 1 L, {100 * e2:+.1f} % at 2 L, loss over 3 L {100 * c.loss_over_3L:.1f} %, "
+          f"free/bound {c.free_to_bound:.2f} -> {'passed' if passed else 'FAILED'}")
+    return passed
+
+
+def validate_wave_reflection(out: Path) -> bool:
+    run = run_sph(SCENES / "wave_reflection.toml", RUNS / "wave_reflection")
+    c = wave_reflection.analyse(run.out_dir, height=2.0, period=7.0, depth=10.0, stroke=1.9464,
+                                gauges=["eta_a", "eta_b", "eta_c"])
+    passed = (run.ok and c.re_reflection <= 0.10 and abs(c.paddle_mean_over_stroke) <= 0.05
+              and abs(c.mean_level_change) <= 0.005 * 10.0 and c.particles_lost == 0)
+    (out / "wave_reflection.json").write_text(json.dumps({
+        "case": "wave_reflection", "criteria": "re-reflection <= 10 %; paddle mean within ±5 % of stroke; "
+        "mean level change <= 0.5 % of depth; no particles lost", "passed": passed, "check": c.__dict__,
+        "summary": run.summary}, indent=1))
+    print(f"wave_reflection: re-reflection {c.re_reflection:.3f}, paddle mean {100 * c.paddle_mean_over_stroke:+.1f} % of stroke, "
+          f"mean level {c.mean_level_change:+.3f} m -> {'passed' if passed else 'FAILED'}")
+    return passed
+
+
 def validate_far_field(out: Path) -> bool:
     from . import far_field
     return bool(far_field.validate(out / "far_field.json")["passed"])
 
 
-CASES = {"dam_break": validate_dam_break, "still_tank": validate_still_tank, "far_field": validate_far_field}
+CASES = {"dam_break": validate_dam_break, "still_tank": validate_still_tank, "wave_flume": validate_wave_flume,
+         "wave_reflection": validate_wave_reflection, "far_field": validate_far_field}
 
 
 def validate(out: Path, which: list[str]) -> int:

@@ -77,11 +77,26 @@ TEST(Wavemaker, AbsorptionOpposesAnExcessElevation) {
   p.begin_step(t, 1e-3, p.target_elevation(t, 1));          // reads exactly the target: no correction
   q.begin_step(t, 1e-3, q.target_elevation(t, 1) + 0.1);    // 0.1 m too high: the paddle backs off
   EXPECT_NEAR(p.velocity(), p.target_velocity(t), 1e-12);
-  EXPECT_NEAR(q.velocity() - p.velocity(), -std::sqrt(9.81 / 10) * 0.1, 1e-12);
+  // The absorption acts on the error less its one-period running mean, which has moved by dt/T of it.
+  EXPECT_NEAR(q.velocity() - p.velocity(), -std::sqrt(9.81 / 10) * 0.1, 2e-4 * std::sqrt(9.81 / 10) * 0.1);
   s.absorption = PistonSpec::Absorption::Linear;
   PistonWavemaker r(s);
   r.begin_step(t, 1e-3, r.target_elevation(t, 1) + 0.1);
-  EXPECT_NEAR(r.velocity() - p.velocity(), -(2 * M_PI / 7) / r.m1() * 0.1, 1e-12);
+  EXPECT_NEAR(r.velocity() - p.velocity(), -(2 * M_PI / 7) / r.m1() * 0.1, 2e-4 * (2 * M_PI / 7) / r.m1() * 0.1);
+}
+
+TEST(Wavemaker, AConstantGaugeOffsetDoesNotWalkThePaddle) {
+  PistonSpec s = flume(PistonSpec::Theory::Biesel);
+  s.absorption = PistonSpec::Absorption::LongWave;
+  s.height = 1e-6;
+  s.drift_fraction = 1e6;  // drift correction off: the absorption's own high-pass must do it
+  PistonWavemaker p(s);
+  double t = 0;
+  const double dt = 0.01;
+  for (int i = 0; i < 20000; ++i, t += dt) p.begin_step(t, dt, -0.05);
+  // Without the high-pass the paddle would have walked sqrt(g/h) 0.05 t = 9.9 m by t = 200 s.
+  EXPECT_LT(std::abs(p.position_at(t)), 0.05 * std::sqrt(9.81 / 10) * 7 * 1.01);
+  EXPECT_LT(std::abs(p.velocity()), 1e-6);
 }
 
 TEST(Wavemaker, DriftCorrectionPullsThePaddleBack) {
@@ -89,13 +104,14 @@ TEST(Wavemaker, DriftCorrectionPullsThePaddleBack) {
   s.absorption = PistonSpec::Absorption::LongWave;
   s.height = 1e-6;  // practically no wave: only the corrections move the paddle
   PistonWavemaker p(s);
-  // A gauge that always reads 5 cm low pushes the paddle forward; the drift correction must bound it.
+  // A gauge error growing steadily (a set-up building in front of the paddle) leaks through the
+  // absorption's high-pass as a steady push; the drift correction must bound the walk.
   double t = 0;
   const double dt = 0.01;
-  for (int i = 0; i < 100000; ++i, t += dt) p.begin_step(t, dt, -0.05);
-  const double push = std::sqrt(9.81 / 10) * 0.05;
+  for (int i = 0; i < 100000; ++i, t += dt) p.begin_step(t, dt, -0.001 * t);
+  const double push = std::sqrt(9.81 / 10) * 0.001 * 7;  // the high-pass lags a ramp by one period
   EXPECT_NEAR(p.velocity(), 0, 0.05 * push);  // the drift term has come to balance the push
-  EXPECT_LT(std::abs(p.position_at(t)), 0.5 * push * 10 * 7 * 3);
+  EXPECT_LT(std::abs(p.position_at(t)), push * 3 * 7 * 1.2);
 }
 
 TEST(Wavemaker, AccelerationLimitIsRespected) {

@@ -112,7 +112,9 @@ void PistonWavemaker::begin_step(double t, double dt, double eta_measured) {
                             ? omega_ / m1_
                             : std::sqrt(spec_.gravity / spec_.depth);
     // The gauge moves with the paddle: its distance from the paddle's mean position changes with x_.
-    correction_ = gain * (target_elevation(t, spec_.gauge_distance + x_) - eta_measured);
+    const double error = target_elevation(t, spec_.gauge_distance + x_) - eta_measured;
+    error_mean_ += (error - error_mean_) * std::min(1.0, dt / std::max(spec_.period, 1e-9));
+    correction_ = gain * (error - error_mean_);
     u += correction_;
   }
   // Drift correction: a running mean over drift_periods; beyond drift_fraction of the stroke it is pulled
@@ -129,6 +131,7 @@ void PistonWavemaker::begin_step(double t, double dt, double eta_measured) {
 
 void PistonWavemaker::restore(const State& s) {
   t_ = s.t; x_ = s.x; u_ = s.u; mean_ = s.mean; correction_ = s.correction; drift_ = s.drift;
+  error_mean_ = s.error_mean;
 }
 
 double PistonWavemaker::ursell() const {

@@ -8,6 +8,9 @@
 //  - active absorption (Schaffer & Klopman 2000 in its long-wave form, as in SPHyCE/Didier et al. 2016):
 //    u_corr = G (eta_target - eta_measured) at a gauge moving with the paddle, G = sqrt(g/h), or the exact
 //    linear piston gain w/m1 at the wave frequency;
+//    The gain acts on the error minus its running mean over one period: a mean set-up in front of a
+//    reflecting structure, or a gauge offset, is not a wave to absorb and would otherwise walk the paddle
+//    away at G times the offset (the high-pass costs 1.2 % of gain and 9 degrees at the wave frequency);
 //  - drift correction pulling the paddle's running mean back to zero, and an acceleration limit.
 // The paddle velocity is decided once per time step from the gauge reading at the start of the step.
 #include <string>
@@ -26,8 +29,8 @@ struct PistonSpec {
   double still_water_level = 0;       // z of the still-water surface
   Absorption absorption = Absorption::LongWave;
   double gauge_distance = 0;          // absorption gauge, in front of the paddle face (m)
-  double drift_fraction = 0.1;        // of the stroke, before the drift correction acts
-  double drift_periods = 10;          // time scale of the drift correction and its running mean, periods
+  double drift_fraction = 0.05;       // of the stroke, before the drift correction acts
+  double drift_periods = 3;           // time scale of the drift correction and its running mean, periods
   double max_acceleration = 0;        // m/s^2; 0 = no limit
   std::vector<double> series_t, series_v;  // Series: time and position or velocity
   bool series_is_velocity = false;
@@ -58,8 +61,8 @@ class PistonWavemaker {
   const PistonSpec& spec() const { return spec_; }
 
   // State for checkpoints and logs.
-  struct State { double t, x, u, mean, correction, drift; };
-  State state() const { return {t_, x_, u_, mean_, correction_, drift_}; }
+  struct State { double t, x, u, mean, correction, drift, error_mean; };
+  State state() const { return {t_, x_, u_, mean_, correction_, drift_, error_mean_}; }
   void restore(const State& s);
 
  private:
@@ -68,7 +71,7 @@ class PistonWavemaker {
   double series_value(double t) const;
   PistonSpec spec_;
   double omega_ = 0, k_ = 0, m1_ = 1, stroke_ = 0, second_ = 0;
-  double t_ = 0, x_ = 0, u_ = 0, mean_ = 0, correction_ = 0, drift_ = 0;
+  double t_ = 0, x_ = 0, u_ = 0, mean_ = 0, correction_ = 0, drift_ = 0, error_mean_ = 0;
 };
 
 }  // namespace sph

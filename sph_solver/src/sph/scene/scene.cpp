@@ -382,8 +382,8 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
       ps.phase = m.number("phase", 0, "rad");
       ps.ramp_periods = m.number("ramp_periods", 2, "periods", 0, 1000);
       ps.gauge_distance = m.number("gauge_distance", -1, "m", 0, INFINITY);  // default set below from h
-      ps.drift_fraction = m.number("drift_fraction", 0.1, "(of the stroke)", 0, 10, true);
-      ps.drift_periods = m.number("drift_periods", 10, "periods", 0, 1e6, true);
+      ps.drift_fraction = m.number("drift_fraction", 0.05, "(of the stroke)", 0, 10, true);
+      ps.drift_periods = m.number("drift_periods", 3, "periods", 0, 1e6, true);
       ps.max_acceleration = m.number("max_acceleration", 0, "m/s^2", 0, INFINITY);
     } else if (mt == "sinusoidal") {
       w.motion.type = MotionSpec::Type::Sinusoidal;

@@ -192,11 +192,11 @@ void Simulation::write_checkpoint() {
     dg.attr("max_acc", static_cast<double>(d.max_acc));
     dg.attr("dt_cv", static_cast<double>(d.dt_cv));
     std::vector<double> disp;
-    std::vector<double> piston_state;  // t, x, u, mean, correction, drift, gauge zero per body
+    std::vector<double> piston_state;  // t, x, u, mean, correction, drift, error mean, gauge zero per body
     for (const Body& b : state_.bodies) {
       disp.push_back(b.disp);
       const auto ps = b.piston ? b.piston->state() : PistonWavemaker::State{};
-      piston_state.insert(piston_state.end(), {ps.t, ps.x, ps.u, ps.mean, ps.correction, ps.drift, b.gauge_zero});
+      piston_state.insert(piston_state.end(), {ps.t, ps.x, ps.u, ps.mean, ps.correction, ps.drift, ps.error_mean, b.gauge_zero});
     }
     f.write("body_displacement", disp);
     f.write("piston_state", piston_state);
@@ -248,13 +248,13 @@ void Simulation::read_checkpoint() {
   n_boundary_ = static_cast<std::size_t>(f.attr_double("n_boundary"));
   const auto disp = f.read<double>("body_displacement");
   const auto ps = f.read<double>("piston_state");
-  if (disp.size() != state_.bodies.size() || ps.size() != 7 * disp.size())
+  if (disp.size() != state_.bodies.size() || ps.size() != 8 * disp.size())
     throw IoError(path.string() + ": moving bodies differ from the scene's");
   for (std::size_t b = 0; b < state_.bodies.size(); ++b) {
     state_.bodies[b].disp = disp[b];
-    const double* q = &ps[7 * b];
-    if (state_.bodies[b].piston) state_.bodies[b].piston->restore({q[0], q[1], q[2], q[3], q[4], q[5]});
-    state_.bodies[b].gauge_zero = q[6];
+    const double* q = &ps[8 * b];
+    if (state_.bodies[b].piston) state_.bodies[b].piston->restore({q[0], q[1], q[2], q[3], q[4], q[5], q[6]});
+    state_.bodies[b].gauge_zero = q[7];
   }
   const H5Group lg = f.open_group("lost");
   const auto ids = lg.read<std::uint32_t>("id");

@@ -1,0 +1,81 @@
+"""Short, coarse variants of the piston-flume validation (scenes/wave_flume.toml and
+scenes/wave_reflection.toml; the full-resolution checks run in `make validate`).
+
+At H/dp = 4 the SPH wave loses height (about 8 % per wavelength with laminar+SPS, measured here), so these
+variants check generation, phase, absorption and drift near the paddle with the tolerances stated beside
+each assertion; the issue's ±5 % criteria apply at H/dp >= 10 in `make validate`."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from workflows import REPO_ROOT
+from workflows.analysis import fit_harmonics, wavenumber
+from workflows.sph_run import SphRunError, run_sph
+from workflows.validation import wave_flume, wave_reflection
+
+SCENES = REPO_ROOT / "scenes"
+H, T, DEPTH = 2.0, 7.0, 10.0
+SHORT_FLUME = ["resolution.dp=0.5", "time.end=35", "fluid=[{min=[0.0,0.0],max=[150.0,10.0]}]",
+               "wall[0].max=[150.0,15.0]", "damping=[{x_start=120.0,x_end=150.0,strength=1.5}]"]
+
+
+@pytest.fixture(scope="module")
+def flume_run(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("wave_flume")
+    run_sph(SCENES / "wave_flume.toml", out, SHORT_FLUME, threads=2)
+    return out
+
+
+def test_flume_generates_the_target_wave_near_the_paddle(flume_run: Path) -> None:
+    s = json.loads((flume_run / "summary.json").read_text())
+    assert s["status"] == "ok" and s["particles_lost"] == 0
+    with h5py.File(flume_run / "gauges.h5") as f:
+        g = f["eta_0.5L"]
+        x = float(g.attrs["position"][0])
+        t, eta = g["t"][:], g["value"][:]
+    fit = fit_harmonics(t, eta, T, window=(2 * T + x / 6.5, t[-1]))
+    # Coarse tolerance: measured -10 % at H/dp = 4 (generation and decay up to 0.5 L); full criterion +-5 %.
+    assert 0.75 * H < fit.height < 1.05 * H, fit.height
+    # Phase against linear theory, eta = H/2 cos(wt - kx): the paddle's wave arrives on time.
+    k = float(wavenumber(2 * np.pi / T, DEPTH))
+    lag = np.degrees(fit.phases[0] - k * x)
+    assert abs((lag + 180) % 360 - 180) < 20, lag
+
+
+def test_flume_paddle_stays_centred_and_absorbs_quietly(flume_run: Path) -> None:
+    with h5py.File(flume_run / "gauges.h5") as f:
+        p = f["paddle"]
+        assert p.attrs["kind"] == "paddle"
+        x, corr, u = p["value"][:], p["correction"][:], p["velocity"][:]
+    stroke = 1.9464  # Biesel, T = 7 s, h = 10 m
+    assert abs(np.mean(x)) < 0.15 * stroke  # coarse tolerance; the full criterion is 5 % (wave_reflection)
+    assert np.sqrt(np.mean(corr**2)) < 0.1 * np.max(np.abs(u))  # absorption trims, it does not drive
+
+
+def test_piston_scene_errors_are_named(tmp_path: Path) -> None:
+    with pytest.raises(SphRunError, match=r"wall\[1\]\.motion\.height: 0 is too small"):
+        run_sph(SCENES / "wave_flume.toml", tmp_path / "a", ["wall[1].motion.height=0", "resolution.dp=0.5"])
+    with pytest.raises(SphRunError, match=r"absorption.*valid: none, long_wave, linear"):
+        run_sph(SCENES / "wave_flume.toml", tmp_path / "b", ["wall[1].motion.absorption=perfect"])
+
+
+def test_absorbing_paddle_facing_a_wall(tmp_path: Path) -> None:
+    # Coarse, short variant of scenes/wave_reflection.toml: H/dp = 4 and 12 periods instead of H/dp = 10 and
+    # 40. The wall reflects everything; the absorbing paddle must not pump energy back in or walk away.
+    out = tmp_path / "reflection"
+    run = run_sph(SCENES / "wave_reflection.toml", out, ["resolution.dp=0.5", "time.end=84"], threads=2)
+    assert run.ok
+    c = wave_reflection.analyse(out, height=H, period=T, depth=DEPTH, stroke=1.9464,
+                                gauges=["eta_a", "eta_b", "eta_c"], last_periods=4)
+    assert c.particles_lost == 0
+    # Measured here at H/dp = 4: wall reflection 0.76 (includes the wave's decay over 3 L of travel),
+    # re-reflection 0.18, paddle mean -17 % of the stroke, mean level at the gauges +0.20 m.
+    assert c.wall_reflection > 0.6, c                 # the wall really reflects
+    assert c.re_reflection < 0.3, c                   # coarse tolerance; full criterion 10 %
+    assert abs(c.paddle_mean_over_stroke) < 0.3, c    # coarse tolerance; full criterion 5 %
+    assert abs(c.mean_level_change) < 0.03 * DEPTH, c # coarse tolerance; full criterion 0.5 %
