@@ -5,6 +5,8 @@
 #include <random>
 #include <set>
 
+#include <omp.h>
+
 #include "sph/core/cell_grid.hpp"
 
 using namespace sph;
@@ -52,4 +54,22 @@ TEST(CellGrid, SortKeepsFieldsTogetherAndRemovesEscapees) {
   EXPECT_DOUBLE_EQ(lost[0].x, 1.5);
   for (std::size_t i = 0; i < p.size(); ++i) EXPECT_FLOAT_EQ(p.rho[i], 1000 + p.mass[i]);
   EXPECT_TRUE(std::is_sorted(p.x.begin(), p.x.end()));
+}
+
+TEST(CellGrid, SortOrderDoesNotDependOnTheThreadCount) {
+  auto sorted_ids = [](int threads) {
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    ParticleStore p;
+    for (int i = 0; i < 5000; ++i) p.push(u(rng), u(rng), 1, 1000, Kind::Fluid);
+    CellGrid grid(0, 0, 1, 1, 0.03f);
+    std::vector<LostParticle> lost;
+    const int before = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    grid.sort(p, lost);
+    omp_set_num_threads(before);
+    return p.id;
+  };
+  EXPECT_EQ(sorted_ids(1), sorted_ids(2));
+  EXPECT_EQ(sorted_ids(1), sorted_ids(3));
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <omp.h>
+
 namespace sph {
 
 namespace {
@@ -40,23 +42,39 @@ bool CellGrid::sort(ParticleStore& p, std::vector<LostParticle>& lost) {
 #pragma omp parallel for schedule(static) reduction(&& : sorted)
   for (std::size_t i = 0; i < n; ++i)
     if (key_[i] == kOutside || (i > 0 && key_[i] < key_[i - 1])) sorted = false;
-  // Counting sort by cell; a stable order inside a cell keeps runs reproducible.
-  count_.assign(ncells + 1, 0);
-  std::size_t kept = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (key_[i] == kOutside) {
-      lost.push_back({p.id[i], p.x[i], p.z[i], p.kind[i]});
-    } else {
-      ++count_[key_[i] + 1];
-      ++kept;
-    }
-  }
-  for (std::size_t c = 0; c < ncells; ++c) count_[c + 1] += count_[c];
-  std::copy(count_.begin(), count_.end(), start_.begin());
-  if (sorted) return false;
-  order_.resize(kept);
+  // Counting sort by cell, stable: each thread counts and then scatters its own contiguous chunk, placed
+  // after the chunks of lower threads within every cell, so the order is the serial one at any thread count.
   for (std::size_t i = 0; i < n; ++i)
-    if (key_[i] != kOutside) order_[count_[key_[i]]++] = static_cast<std::uint32_t>(i);
+    if (key_[i] == kOutside) lost.push_back({p.id[i], p.x[i], p.z[i], p.kind[i]});
+  const int nt = omp_get_max_threads();
+  hist_.assign(static_cast<std::size_t>(nt) * ncells, 0);
+#pragma omp parallel num_threads(nt)
+  {
+    const int t = omp_get_thread_num(), used = omp_get_num_threads();
+    const std::size_t lo = n * t / used, hi = n * (t + 1) / used;
+    std::uint32_t* h = &hist_[static_cast<std::size_t>(t) * ncells];
+    for (std::size_t i = lo; i < hi; ++i)
+      if (key_[i] != kOutside) ++h[key_[i]];
+#pragma omp barrier
+#pragma omp single
+    {
+      std::uint32_t run = 0;
+      for (std::size_t c = 0; c < ncells; ++c) {
+        start_[c] = run;
+        for (int u = 0; u < used; ++u) {
+          const std::uint32_t k = hist_[static_cast<std::size_t>(u) * ncells + c];
+          hist_[static_cast<std::size_t>(u) * ncells + c] = run;  // becomes thread u's write cursor in cell c
+          run += k;
+        }
+      }
+      start_[ncells] = run;
+      order_.resize(run);
+    }
+    if (!sorted)
+      for (std::size_t i = lo; i < hi; ++i)
+        if (key_[i] != kOutside) order_[h[key_[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  if (sorted) return false;
   p.permute(order_);
   return true;
 }

@@ -55,7 +55,7 @@ class CellGrid {
   struct Box { pos_t x0, z0, x1, z1; };
   Box fb_{-1e300, -1e300, 1e300, 1e300};
   std::vector<std::uint32_t> start_;  // ncx*ncz + 1 offsets
-  std::vector<std::uint32_t> key_, count_, order_;
+  std::vector<std::uint32_t> key_, hist_, order_;
 };
 
 }  // namespace sph

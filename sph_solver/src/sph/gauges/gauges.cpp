@@ -7,7 +7,10 @@
 namespace sph {
 
 Gauges::Gauges(const Scene& scene, const std::vector<Body>& bodies) {
-  for (const auto& g : scene.gauges) series_.push_back({g});
+  for (const auto& g : scene.gauges) {
+    series_.emplace_back();
+    series_.back().spec = g;
+  }
   for (std::size_t b = 1; b < bodies.size(); ++b) {
     if (!bodies[b].piston) continue;
     GaugeSpec spec;
@@ -15,7 +18,8 @@ Gauges::Gauges(const Scene& scene, const std::vector<Body>& bodies) {
     spec.kind = GaugeSpec::Kind::Paddle;
     spec.wall = static_cast<int>(b);
     spec.position = {bodies[b].face_x, 0};
-    series_.push_back({spec});
+    series_.emplace_back();
+    series_.back().spec = spec;
   }
 }
 

@@ -102,13 +102,15 @@ std::string Simulation::check_stability(double dt) {
   std::size_t bad = std::numeric_limits<std::size_t>::max();
   real worst_dev = 0;
   const std::size_t n = p.size();
+  std::size_t fluid_left = 0;
 #pragma omp parallel
   {
     real dev_local = 0;
     std::size_t bad_local = std::numeric_limits<std::size_t>::max();
-#pragma omp for schedule(static) nowait
+#pragma omp for schedule(static) nowait reduction(+ : fluid_left)
     for (std::size_t i = 0; i < n; ++i) {
       if (p.kind[i] != Kind::Fluid) continue;
+      ++fluid_left;
       const bool finite = std::isfinite(p.x[i]) && std::isfinite(p.z[i]) && std::isfinite(p.vx[i]) &&
                           std::isfinite(p.vz[i]) && std::isfinite(p.rho[i]);
       if (!finite || p.rho[i] < lo || p.rho[i] > hi) bad_local = std::min(bad_local, i);
@@ -142,8 +144,6 @@ std::string Simulation::check_stability(double dt) {
                   dt, floor, scene_.dt_floor_ratio, state_.step, state_.t, static_cast<double>(state_.d.max_acc));
     return msg;
   }
-  std::size_t fluid_left = 0;
-  for (std::size_t i = 0; i < n; ++i) fluid_left += p.kind[i] == Kind::Fluid;
   if (fluid_left == 0) return "unstable: every fluid particle has left the domain";
   return "";
 }
