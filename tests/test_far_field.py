@@ -11,7 +11,7 @@ import pytest
 from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile
 
 from coupling.coupling_file import SCHEMA, read_coupling
-from foam_cases.wave_flume import build_case, choose_theory, wavelength
+from foam_cases.wave_flume import build_case, choose_theory, stokes_wavenumber, wavelength, wavenumber
 from workflows.far_field import DEFAULT_SCENE, FarFieldError, SceneError, load_scene, run_far_field, validate_scene
 from workflows.far_field_scene import plan
 from workflows.toolchain import ToolchainError
@@ -81,6 +81,23 @@ def test_mesh_scales_from_dp_and_puts_x_c_on_a_cell_centre():
     sizes = mesh.x.sizes()
     assert sizes[-1] == pytest.approx(wavelength(7.0, 10.0) / 4, rel=0.1)   # beach ends at L/4 cells
     assert np.all(sizes[1:] / sizes[:-1] < 1.2)                                # gradual: no reflecting jump
+
+
+def test_steep_wave_gets_more_cells_per_wavelength():
+    # H/L = 0.081 at T = 4 s: cells per L rise in proportion to steepness above H/L = 0.04
+    steep, mild = plan(scene(wave__period=4.0)), plan(scene(wave__period=7.0))
+    assert steep.steepness == pytest.approx(0.081, abs=1e-3)
+    assert steep.cells_per_wavelength == pytest.approx(60 * steep.steepness / 0.04)
+    assert steep.cells_per_height == pytest.approx(10)
+    assert mild.cells_per_wavelength == pytest.approx(60)          # T = 7 s (H/L = 0.033): unchanged
+    assert plan(scene(wave__period=4.0, mesh__cells_per_wavelength=60)).cells_per_wavelength == 60
+
+
+def test_separation_uses_the_stokes_wavenumber():
+    steep = plan(scene(wave__period=4.0))
+    assert steep.wave_wavenumber / steep.wavenumber == pytest.approx(0.966, abs=2e-3)  # measured 0.958-0.962
+    assert stokes_wavenumber(0.02, 7.0, 10.0) == pytest.approx(wavenumber(7.0, 10.0), rel=1e-5)  # small H: linear
+    assert plan(scene(wave__theory="cnoidal")).wave_wavenumber == plan(scene()).wavenumber
 
 
 def test_case_dictionaries_are_written_from_the_scene(tmp_path):

@@ -156,13 +156,14 @@ def coupling_data(p: FarFieldPlan, run_dir: Path) -> CouplingData:
     regular = wave.spectrum is None
     checks, numbers = run_checks(
         t=t, eta={**etas, "x_c": eta_c}, x=layout.gauges, q=q, height=wave.height, period=wave.period,
-        k=p.wavenumber, theory=wave.theory, sample_interval=layout.sample_interval,
+        k=p.wave_wavenumber, theory=wave.theory, sample_interval=layout.sample_interval,
         end_time=p.flume.end_time, settled_after=p.settled_after, limits=p.limits,
         reflection_gauges=p.reflection_gauges if regular else ())
     run = json.loads((run_dir / "run.json").read_text())
     meta = {"depth": wave.depth, "wave_height": wave.height, "wave_period": wave.period, "theory": wave.theory,
             "theory_reason": p.theory_reason, "ursell": p.ursell, "steepness": p.steepness,
-            "wavelength": p.wavelength, "x_c": layout.x_c, "x_c_requested": p.flume.x_c,
+            "wavelength": p.wavelength, "wavenumber_linear": p.wavenumber,
+            "wavenumber_separation": p.wave_wavenumber, "x_c": layout.x_c, "x_c_requested": p.flume.x_c,
             "openfoam_version": run["openfoam_version"], "source_case_hash": run_dir.name.removeprefix("far_field-"),
             "source_case": str(run_dir), "sample_interval": layout.sample_interval, "end_time": p.flume.end_time,
             "ramp_time": wave.ramp_time, "cells": run["cells"], "cells_per_height": p.cells_per_height,

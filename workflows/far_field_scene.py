@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from foam_cases.wave_flume import (FlumeConfig, MeshSpec, Numerics, Spectrum, Wave, choose_theory,
-                                   group_velocity, wavelength, wavenumber)
+                                   group_velocity, stokes_wavenumber, wavelength, wavenumber)
 from foam_cases.wave_flume.theory import IRREGULAR_THEORY, REGULAR_THEORIES
 from coupling.checks import CheckLimits
 
@@ -18,6 +18,16 @@ MIN_CELLS_PER_WAVELENGTH = 20.0
 # many per wavelength (dp = H/20 gives the 10 per H and 60 per L measured to hold the wave).
 DP_TO_DZ = 2.0
 CELLS_PER_WAVELENGTH_PER_HEIGHT = 6.0
+# ... up to this steepness. A steeper wave needs more cells per wavelength at the same cells per H.
+# Measured at H/L = 0.081 (h = 10 m, H = 2 m, T = 4 s; 10 per H, CrankNicolson 0.9, maxCo 0.3, ~390
+# steps per T; first-harmonic height averaged over gauges at 0.5-0.7 L / 0.9-1.1 L / 1.5-1.9 L):
+#    60 per L: 1.986 / 1.950 / 1.891 m (the inlet generates ~4 % too little, then ~4 % loss per L)
+#    90 per L: 2.071 / 2.015 / 1.959 m
+#   120 per L: 2.064 / 2.023 / 1.989 m (converged to 0.4 % at x_c = 1 L against 90 per L)
+# At H/L = 0.033 (T = 7 s) and 0.018 (T = 12 s) 60 per L hold the height at x_c within 1 %. So `auto`
+# raises the cells per wavelength in proportion to H/L above this steepness (T = 4 s: 122 per L),
+# leaving milder waves' meshes and costs as they were.
+STEEPNESS_REFERENCE = 0.04
 GENERATION_REGION = 0.5     # wavelengths next to the inlet where the imposed profile adjusts
 REFLECTION_GAUGES = (0.0, 0.1, 0.25)  # wavelengths after x_c (Mansard & Funke: x12 = L/10, L/6 < x13 < L/3)
 
@@ -68,7 +78,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
               "gauges": Key({}, lambda v: isinstance(v, dict) and all(_positive(x) for x in v.values()),
                             "a table of gauge name = distance from the inlet in m > 0")},
     "resolution": {"dp": Key(_REQUIRED, _positive, "a particle size in m > 0")},
-    "mesh": {"cells_per_wavelength": Key("auto", _auto_or_positive, '"auto" (from resolution.dp) or a number > 0'),
+    "mesh": {"cells_per_wavelength": Key("auto", _auto_or_positive, '"auto" (from resolution.dp and H/L) or a number > 0'),
              "cells_per_height": Key("auto", _auto_or_positive, '"auto" (from resolution.dp) or a number > 0'),
              "vertical_grading": Key(4.0, lambda v: _number(v) and v >= 1, "bed cell / band cell height >= 1")},
     "numerics": {"time_scheme": Key("CrankNicolson", lambda v: v in ("CrankNicolson", "Euler"), '"CrankNicolson" or "Euler"'),
@@ -142,7 +152,8 @@ class FarFieldPlan:
     flume: FlumeConfig
     limits: CheckLimits
     wavelength: float
-    wavenumber: float
+    wavenumber: float             # linear dispersion (the mesh, the gauge layout, the group velocity)
+    wave_wavenumber: float        # the wave's own, with Stokes amplitude dispersion: the separation uses it
     group_velocity: float
     theory_reason: str
     ursell: float
@@ -175,7 +186,10 @@ def plan(scene: dict) -> FarFieldPlan:
         theory, reason = w["theory"], "set by the scene"
     dp = float(s["resolution"]["dp"])
     cph = height / (DP_TO_DZ * dp) if m["cells_per_height"] == "auto" else float(m["cells_per_height"])
-    cpl = CELLS_PER_WAVELENGTH_PER_HEIGHT * cph if m["cells_per_wavelength"] == "auto" else float(m["cells_per_wavelength"])
+    if m["cells_per_wavelength"] == "auto":
+        cpl = CELLS_PER_WAVELENGTH_PER_HEIGHT * cph * max(1.0, (height / L) / STEEPNESS_REFERENCE)
+    else:
+        cpl = float(m["cells_per_wavelength"])
     origin = "from resolution.dp" if m["cells_per_height"] == "auto" else "set by the scene"
     if cph < MIN_CELLS_PER_HEIGHT:
         raise SceneError(f"mesh.cells_per_height = {cph:.2f} ({origin}) does not resolve the wave: need >= "
@@ -223,7 +237,11 @@ def plan(scene: dict) -> FarFieldPlan:
     limits = CheckLimits(height_tolerance=float(ch["height_tolerance"]), reflection_max=float(ch["reflection_max"]),
                          flux_tolerance=float(ch["flux_tolerance"]), min_periods=int(ch["min_periods"]),
                          accept=tuple(ch["accept"]))
-    return FarFieldPlan(flume=flume, limits=limits, wavelength=L, wavenumber=k, group_velocity=cg,
+    # Stokes waves are separated with their nonlinear wavenumber: with the linear one the three gauges
+    # (0.25 L) read the 4 % longer T = 4 s wave as 2.7 % reflection and its height 0.8 % low. Cnoidal
+    # waves are outside the Stokes expansion and keep the linear k; irregular seas are not separated.
+    k_wave = stokes_wavenumber(height, period, depth) if theory in ("StokesI", "StokesII", "StokesV") else k
+    return FarFieldPlan(flume=flume, limits=limits, wavelength=L, wavenumber=k, wave_wavenumber=k_wave, group_velocity=cg,
                         theory_reason=reason, ursell=choice.ursell, steepness=choice.steepness,
                         cells_per_height=cph, cells_per_wavelength=cpl, reflection_gauges=tuple(refl),
                         settled_after=flume.wave.ramp_time + farthest / cg + 2.0 * period, name=s["scene"]["name"])

@@ -53,3 +53,29 @@ def choose_theory(height: float, period: float, depth: float) -> TheoryChoice:
     else:
         theory, reason = "StokesII", f"Ursell number {ursell:.1f} < {URSELL_CNOIDAL:.1f}, H/L = {steepness:.4f} >= {STEEPNESS_STOKES_I}"
     return TheoryChoice(theory=theory, ursell=ursell, steepness=steepness, reason=reason)
+
+
+def stokes_wavenumber(height: float, period: float, depth: float) -> float:
+    """Wavenumber of a regular Stokes wave of height H and period T in a flume that carries no mean flux.
+
+    A steep wave is longer than linear dispersion says: third-order Stokes celerity (Fenton 1985,
+    Eulerian mean velocity zero) c_E = √(g tanh(kh)/k)·[1 + (ka)²(2 + 7S²)/(4(1 − S)²)], S = sech(2kh),
+    less the depth-averaged return current g a²/(2 c h) that cancels the waves' mass transport (the
+    flume's inlet and outlet pass no net flux). Solved for k at ω = 2π/T by fixed-point iteration from
+    the linear k. Measured in the flume (h = 10 m, H = 2 m, T = 4 s, H/L = 0.081): the first harmonic's
+    phase along 0.5–1.9 L gives k/k_linear = 0.958–0.962; this gives 0.966. Only meaningful where the
+    Stokes expansion holds (Ursell number below the cnoidal limit).
+    """
+    omega = 2.0 * math.pi / period
+    a = 0.5 * height
+    k = k_linear = wavenumber(period, depth)
+    for _ in range(100):
+        s = 1.0 / math.cosh(2.0 * k * depth)
+        c_euler = math.sqrt(G * math.tanh(k * depth) / k) * (1.0 + (k * a) ** 2 * (2.0 + 7.0 * s * s) / (4.0 * (1.0 - s) ** 2))
+        c_linear = omega / k
+        c = c_euler - G * a * a / (2.0 * c_linear * depth)
+        k_new = 0.5 * (k + omega / c)  # damped: converges for every Stokes-range wave
+        if abs(k_new - k) < 1e-12 * k_linear:
+            return float(k_new)
+        k = k_new
+    raise ValueError(f"stokes_wavenumber did not converge for H = {height}, T = {period}, h = {depth}")
