@@ -21,8 +21,8 @@ std::vector<Point> lattice_in(const Region& r, double dp) {
     }
   }
   // Round the count so a box whose size is a multiple of dp gets exactly that many particles.
-  const long nx = std::max(1L, std::lround((hi.x - lo.x) / dp + 1e-9 - 0.0));
-  const long nz = std::max(1L, std::lround((hi.z - lo.z) / dp + 1e-9 - 0.0));
+  const long nx = std::max(1L, std::lround((hi.x - lo.x) / dp));
+  const long nz = std::max(1L, std::lround((hi.z - lo.z) / dp));
   std::vector<Point> pts;
   for (long i = 0; i < nx; ++i)
     for (long k = 0; k < nz; ++k) {
