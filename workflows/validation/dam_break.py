@@ -10,9 +10,9 @@ import h5py
 import numpy as np
 
 from .. import REPO_ROOT
+from ..analysis import G
 
 REFERENCE = REPO_ROOT / "scenes" / "reference" / "dam_break_surge_front.csv"
-G = 9.81
 
 
 @dataclass(frozen=True)

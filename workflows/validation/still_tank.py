@@ -9,7 +9,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-G = 9.81
+from ..analysis import G
 
 
 @dataclass(frozen=True)

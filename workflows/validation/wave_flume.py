@@ -10,8 +10,6 @@ import numpy as np
 
 from ..analysis import fit_harmonics, wavenumber
 
-G = 9.81
-
 
 @dataclass(frozen=True)
 class GaugeHeight:

@@ -12,7 +12,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..analysis import separate_mansard_funke, wavenumber
+from ..analysis import G, separate_mansard_funke, wavenumber
 
 
 @dataclass(frozen=True)
@@ -42,7 +42,7 @@ def analyse(run_dir: Path, height: float, period: float, depth: float, stroke: f
     a_i, a_r = sep.incident_amplitude, sep.reflected_amplitude
     late = t >= window[0]
     # The still level before the first wave front reaches the nearest gauge.
-    before = t < min(xs) / (np.sqrt(9.81 * depth)) * 0.8
+    before = t < min(xs) / (np.sqrt(G * depth)) * 0.8
     level0 = float(np.mean([np.nanmean(e[before]) for e in etas])) if before.sum() > 3 else 0.0
     level = float(np.mean([np.nanmean(e[late]) for e in etas]))
     return ReflectionCheck(re_reflection=float(abs(a_i - a_target) / abs(a_r)), wall_reflection=float(sep.Kr),
