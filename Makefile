@@ -10,7 +10,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 SPH_SOURCES := $(shell find sph_solver -type f \( -name '*.cpp' -o -name '*.hpp' -o -name 'CMakeLists.txt' \) 2>/dev/null)
 PYTEST_ARGS ?=
 
-.PHONY: setup apt venv solver test run bench bench-sph validate clean distclean
+.PHONY: setup apt venv solver test run bench bench-sph validate study-resonance study-resolution study-rough clean distclean
 
 setup: apt venv solver
 
@@ -48,6 +48,12 @@ bench-sph: setup
 # Full-resolution validation cases (not in CI): validation/<case>.json and a plot per case.
 validate: setup
 	$(PY) -m workflows validate $(CASES)
+
+# The paper's studies, SPH against RANS (runs/studies/<study>/results.json and report/); QUICK=1 for the
+# minutes-per-case variant, JOBS=N cases at a time.
+STUDY_ARGS = $(if $(QUICK),--quick) $(if $(JOBS),--jobs $(JOBS))
+study-resonance study-resolution study-rough: study-%: setup
+	$(PY) -m workflows sweep $* $(STUDY_ARGS)
 
 clean:
 	rm -rf $(BUILD)

@@ -30,6 +30,7 @@ add_library(sph_core
   src/sph/physics/interaction.cpp
   src/sph/boundaries/geometry.cpp
   src/sph/boundaries/piston_wavemaker.cpp
+  src/sph/coupling/coupling_inflow.cpp
   src/sph/scene/scene.cpp
   src/sph/io/hdf5_file.cpp
   src/sph/io/outputs.cpp
@@ -61,6 +62,7 @@ if(SPH_WITH_TESTS)
     tests/test_scene.cpp
     tests/test_restart.cpp
     tests/test_wavemaker.cpp
+    tests/test_coupling_inflow.cpp
   )
   target_link_libraries(sph_unit_tests PRIVATE sph_core GTest::gtest_main)
   target_compile_definitions(sph_unit_tests PRIVATE SPH_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenes")

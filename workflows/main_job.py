@@ -1,44 +1,44 @@
-"""`make run`: the main job. Until the coupled chamber workflow exists it runs the most complete
-pipeline available: the SPH dam break at its validation resolution (compared with the measurements)
-and the incident-only interFoam far field that will drive the SPH near field (coupling.h5 with checks)."""
+"""`make run`: the main job. The canonical chamber (DESIGN.md §6) at T = 7 s, H = 2 m, quick resolution:
+the incident-only interFoam far field drives the coupled SPH near field, the full RANS chamber runs beside
+it, both are analysed against the same incident wave, and a report is written. Every stage is cached, so
+a second `make run` only reprints the figures."""
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
-from . import REPO_ROOT, scene_file
-from .far_field import run_far_field
-from .sph_run import run_sph
-from .validation import dam_break
+from .coupled import write_json
+from .owc_study import run_case, spec_with
+from .report import plot_snapshot, plot_timeseries, write_report
+from .studies import QUICK
 
-SCENES = REPO_ROOT / "scenes"
+SPEC = spec_with(QUICK, period=7.0, height=2.0)
 
 
 def main_job(out: Path, threads: int | None = None) -> int:
-    out.mkdir(parents=True, exist_ok=True)
-    report: dict = {"stages": []}
-    print("main job: (1) SPH dam break, scenes/dam_break.toml, a/dp = 50, against Martin & Moyce / Koshizuka & Oka")
     t0 = time.perf_counter()
-    sph = run_sph(SCENES / "dam_break.toml", out / "dam_break", threads=threads)
-    cmp = dam_break.compare(out / "dam_break" / "gauges.h5", a=0.5)
-    s = sph.summary
-    print(f"  {s['status']}: {s['particles']} particles, {s['steps']} steps in {s['wall_time_s']:.1f} s "
-          f"({s['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s, {s['threads']} threads)")
-    print(f"  surge front: mean relative error {100 * cmp.mean_relative_error:.1f} % over 0.5 <= T* <= 3 "
-          f"({cmp.n_points} points; model leads by {100 * cmp.mean_signed_error:+.1f} % on average; "
-          f"{'never ahead of' if cmp.ahead_of_ritter_by <= 0 else 'AHEAD of'} Ritter's front)")
-    report["stages"].append({"stage": "sph dam_break", "summary": s, "surge_front": cmp.__dict__,
-                             "wall_s": time.perf_counter() - t0})
-
-    print("main job: (2) interFoam far field, scenes/far_field.toml (h = 10 m, H = 2 m, T = 7 s) -> coupling.h5")
-    t0 = time.perf_counter()
-    path = run_far_field(scene_file.load(SCENES / "far_field.toml"), out / "far_field", progress=True)
-    ff = json.loads((out / "far_field" / "summary.json").read_text())
-    for c in ff["checks"]:
-        print(f"  check {c['name']}: {'ok' if c['ok'] else 'FAILED'} ({c['detail']})")
-    print(f"  coupling file: {path}")
-    report["stages"].append({"stage": "far_field", "summary": ff, "wall_s": time.perf_counter() - t0})
-    (out / "main_job.json").write_text(json.dumps(report, indent=1, default=str))
-    print(f"main job done: {out / 'main_job.json'}")
-    return 0 if sph.ok else 3
+    print(f"main job: OWC chamber, H = {SPEC.height:g} m, T = {SPEC.period:g} s, h = 10 m; SPH dp = {SPEC.dp:g} m "
+          f"(coupled, {SPEC.mode}), RANS {SPEC.rans_cells_per_height:g} cells per H, far field dp = {SPEC.far_field_dp:g} m")
+    rows = run_case(SPEC, out / "case", progress=True, threads=threads)
+    write_json(out / "results.json", {"study": "main", "cases": rows})
+    sph, rans = rows
+    report = out / "report"
+    report.mkdir(parents=True, exist_ok=True)
+    plots = [("time series (analysis window shaded)",
+              plot_timeseries(Path(sph["run_dir"]) / "gauges.h5", Path(rans["run_dir"]) / "series.h5",
+                              Path(sph["run_dir"]) / "coupling.h5", sph["window"], report / "timeseries.png"))]
+    snap = plot_snapshot(Path(sph["run_dir"]) / "particles", report / "snapshot.png")
+    if snap:
+        plots.append(("SPH particles coloured by pressure (last snapshot)", snap))
+    summary = [f"K (harmonic fit): SPH {sph['K']:.3f}, RANS {rans['K']:.3f}; phi_deg: SPH {sph['phi_deg']:.1f}, "
+               f"RANS {rans['phi_deg']:.1f} (lag of eta_in behind the incident wave at the front-wall face).",
+               "Quick resolution: a pipeline check, not the study's accuracy (see make study-resolution)."]
+    page = write_report(report, "Main job: OWC chamber at T = 7 s, H = 2 m", summary, rows,
+                        {"spec": SPEC.__dict__, "command": "make run"}, plots)
+    for r in rows:
+        cond = "" if r["phi_out_in_well_conditioned"] else " (ill-conditioned: eta_out near a node)"
+        print(f"  {r['model'].upper():4s}: K = {r['K']:.3f} (zero-crossing {r['K_zero_crossing']:.3f}, own-gauge incident "
+              f"{r['K_separated']:.3f}), phi = {r['phi_deg']:.1f} deg, phi_out_in = {r['phi_out_in_deg']:.1f} deg{cond}, "
+              f"reflection {r['reflection']:.2f}, wall time {r['wall_time_s']:.0f} s")
+    print(f"main job done in {time.perf_counter() - t0:.0f} s: report {page}")
+    return 0

@@ -99,13 +99,63 @@ def validate_wave_reflection(out: Path) -> bool:
     return passed
 
 
+def validate_coupled_flume(out: Path) -> bool:
+    """Both coupling modes at T = 4, 7, 12 s (H/dp = 10), and flux_piston at T = 4 s without the transfer
+    correction, which must under-generate by about 1 - m1/kh = 27 %."""
+    from .coupled import run_coupled
+    from .validation.coupled_flume import scene_for
+    cases = [(T, mode, True) for T in (4.0, 7.0, 12.0) for mode in ("flux_piston", "profile")] + [(4.0, "flux_piston", False)]
+    rows, passed = [], True
+    for T, mode, transfer in cases:
+        scene = scene_for(T, mode, transfer)
+        name = scene["scene"]["name"]
+        try:
+            r = json.loads(run_coupled(scene, RUNS / name, progress=True).read_text())
+        except Exception as exc:  # a failed case is reported and the others still run
+            rows.append({"case": name, "T": T, "mode": mode, "transfer_correction": transfer, "status": str(exc)})
+            passed = False
+            print(f"{name}: FAILED to run: {exc}")
+            continue
+        g = {x["name"]: x for x in r["gauges"]}
+        amp = [g[n]["amplitude_ratio"] for n in ("eta_0.5L", "eta_1L")]
+        phase = [g[n]["phase_diff_deg"] for n in ("eta_0.5L", "eta_1L")]
+        if transfer:
+            ok = (all(abs(a - 1) <= 0.05 for a in amp) and all(abs(p) <= 10 for p in phase)
+                  and abs(r["paddle_mean_over_stroke"]) <= 0.05 and r["mean_level_change_over_depth"] <= 0.005)
+        else:
+            ok = abs((amp[0] - 1) - (-0.27)) <= 0.05  # the predicted under-generation, within a few percent
+        passed &= ok
+        rows.append({"case": name, "T": T, "mode": mode, "transfer_correction": transfer, "passed": ok,
+                     "amplitude_ratio": amp, "phase_diff_deg": phase, "paddle_mean_over_stroke": r["paddle_mean_over_stroke"],
+                     "mean_level_change_over_depth": r["mean_level_change_over_depth"], "run": str(RUNS / name),
+                     "sph_wall_time_s": r["sph_summary"]["wall_time_s"]})
+        print(f"{name}: SPH/RANS amplitude {amp[0]:.3f} (0.5 L), {amp[1]:.3f} (1 L); phase {phase[0]:+.1f}, {phase[1]:+.1f} deg; "
+              f"paddle mean {100 * r['paddle_mean_over_stroke']:+.1f} % stroke -> {'passed' if ok else 'FAILED'}")
+    (out / "coupled_flume.json").write_text(json.dumps({
+        "case": "coupled_flume", "criteria": "SPH first harmonic at 0.5 L and 1 L within 5 % of the far field's, phase "
+        "within 10 deg; paddle mean within 5 % of the stroke; mean level change <= 0.5 % of depth; without the transfer "
+        "correction at T = 4 s: amplitude ratio 0.73 +- 0.05", "passed": passed, "cases": rows}, indent=1))
+    done = [r for r in rows if "amplitude_ratio" in r]
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for mode, marker in (("flux_piston", "o"), ("profile", "s")):
+        pts = [(r["T"], r["amplitude_ratio"][1]) for r in done if r["mode"] == mode and r["transfer_correction"]]
+        if pts:
+            ax.plot(*zip(*pts), marker, label=f"{mode}, 1 L")
+    ax.axhspan(0.95, 1.05, color="0.9", label="±5 %")
+    ax.set(xlabel="T (s)", ylabel="SPH / RANS first-harmonic amplitude")
+    ax.legend()
+    fig.savefig(out / "coupled_flume.png", dpi=120, bbox_inches="tight")
+    return passed
+
+
 def validate_far_field(out: Path) -> bool:
     from . import far_field
     return bool(far_field.validate(out / "far_field.json")["passed"])
 
 
 CASES = {"dam_break": validate_dam_break, "still_tank": validate_still_tank, "wave_flume": validate_wave_flume,
-         "wave_reflection": validate_wave_reflection, "far_field": validate_far_field}
+         "wave_reflection": validate_wave_reflection, "far_field": validate_far_field,
+         "coupled_flume": validate_coupled_flume}
 
 
 def validate(out: Path, which: list[str]) -> int:

@@ -110,3 +110,19 @@ TEST(Scene, ShippedScenesAreValid) {
     EXPECT_NO_THROW(load_scene(std::string(SPH_SCENES_DIR) + "/" + name));
   }
 }
+
+// A fluid region under a structure names its free surface: the initial pressure is hydrostatic from it,
+// not from the region's own top (which would start the water under a chamber wall 5 m of head too low).
+TEST(Scene, FluidSurfaceSetsTheHydrostaticStart) {
+  const Scene column = parse_scene(kBase, "test.toml");
+  const Scene roofed = parse_scene(kBase, "test.toml", {"fluid[0].surface=1.4"});
+  const BuiltParticles a = build_particles(column), b = build_particles(roofed);
+  const TaitEOS& eos = roofed.physics.eos;
+  for (std::size_t i = 0; i < b.particles.size(); ++i) {
+    if (b.particles.kind[i] != Kind::Fluid) continue;
+    const double z = b.particles.z[i];
+    EXPECT_NEAR(b.particles.rho[i], eos.density(static_cast<real>(eos.rho0 * 9.81 * (1.4 - z))), 1e-3);
+    EXPECT_NEAR(a.particles.rho[i], eos.density(static_cast<real>(eos.rho0 * 9.81 * (1.0 - z))), 1e-3);
+  }
+  EXPECT_TRUE(mentions(error_of(kBase, {"fluid[0].surface=\"high\""}), "fluid[0].surface: expected a number"));
+}

@@ -67,22 +67,30 @@ TEST(Wavemaker, WarnsOutsideTheTheorysRange) {
   EXPECT_FALSE(PistonWavemaker(s).warnings().empty());
 }
 
+// An elevation excess at the wave frequency is met by a paddle velocity -G times it, through the
+// band-pass (one-period high-pass, T/40 low-pass): gain within 3 % of G, phase within 1 degree.
 TEST(Wavemaker, AbsorptionOpposesAnExcessElevation) {
-  PistonSpec s = flume(PistonSpec::Theory::Biesel);
-  s.absorption = PistonSpec::Absorption::LongWave;
-  s.gauge_distance = 1;
-  PistonWavemaker p(s);
-  const double t = 30;
-  PistonWavemaker q(s);
-  p.begin_step(t, 1e-3, p.target_elevation(t, 1));          // reads exactly the target: no correction
-  q.begin_step(t, 1e-3, q.target_elevation(t, 1) + 0.1);    // 0.1 m too high: the paddle backs off
-  EXPECT_NEAR(p.velocity(), p.target_velocity(t), 1e-12);
-  // The absorption acts on the error less its one-period running mean, which has moved by dt/T of it.
-  EXPECT_NEAR(q.velocity() - p.velocity(), -std::sqrt(9.81 / 10) * 0.1, 2e-4 * std::sqrt(9.81 / 10) * 0.1);
-  s.absorption = PistonSpec::Absorption::Linear;
-  PistonWavemaker r(s);
-  r.begin_step(t, 1e-3, r.target_elevation(t, 1) + 0.1);
-  EXPECT_NEAR(r.velocity() - p.velocity(), -(2 * M_PI / 7) / r.m1() * 0.1, 2e-4 * (2 * M_PI / 7) / r.m1() * 0.1);
+  for (const auto kind : {PistonSpec::Absorption::LongWave, PistonSpec::Absorption::Linear}) {
+    PistonSpec s = flume(PistonSpec::Theory::Biesel);
+    s.absorption = kind;
+    s.height = 1e-9;          // no target wave: the gauge reads only the excess
+    s.drift_fraction = 1e6;   // drift correction off
+    PistonWavemaker p(s);
+    const double w = 2 * M_PI / 7, dt = 1e-3;
+    const double gain = kind == PistonSpec::Absorption::Linear ? w / p.m1() : std::sqrt(9.81 / 10);
+    double c = 0, sn = 0, t = 0;
+    const int n = static_cast<int>(7 / dt);
+    for (int i = 0; i < 20 * n; ++i, t += dt) {
+      p.begin_step(t, dt, 0.1 * std::cos(w * t));
+      if (i >= 19 * n) {  // the last period, filters settled: project the correction on cos and sin
+        c += p.state().correction * std::cos(w * t) * 2.0 / n;
+        sn += p.state().correction * std::sin(w * t) * 2.0 / n;
+      }
+    }
+    EXPECT_NEAR(std::hypot(c, sn), 0.1 * gain, 0.03 * 0.1 * gain);
+    EXPECT_LT(c, 0);                                             // opposes the excess
+    EXPECT_NEAR(std::atan2(sn, -c) * 180 / M_PI, 0, 1.0);        // in phase with it
+  }
 }
 
 TEST(Wavemaker, AConstantGaugeOffsetDoesNotWalkThePaddle) {

@@ -62,6 +62,19 @@ std::vector<Point> piston_points(const Region& r, int layers, double dp) {
   return pts;
 }
 
+int wall_bodies(const WallSpec& w, double dp) {
+  if (w.motion.type == MotionSpec::Type::None) return 0;
+  const PistonSpec& ps = w.motion.piston;
+  if (w.motion.type == MotionSpec::Type::Piston && ps.theory == PistonSpec::Theory::Coupled &&
+      ps.coupling_mode == PistonSpec::CouplingMode::Profile)
+    return static_cast<int>(std::max(1L, std::lround((w.region.max.z - w.region.min.z) / dp)));
+  return 1;
+}
+
+int paddle_row(const WallSpec& w, double z, double dp) {
+  return static_cast<int>(std::clamp(std::floor((z - w.region.min.z) / dp), 0.0, wall_bodies(w, dp) - 1.0));
+}
+
 std::vector<Point> wall_points(const WallSpec& w, double dp) {
   if (w.motion.type == MotionSpec::Type::Piston) return piston_points(w.region, w.layers, dp);
   return w.region.shape == Region::Shape::Tank ? tank_points(w.region, w.layers, dp) : lattice_in(w.region, dp);
@@ -80,11 +93,13 @@ BuiltParticles build_particles(const Scene& sc) {
   std::uint16_t body = 0;
   for (std::size_t wi = 0; wi < sc.walls.size(); ++wi) {
     const WallSpec& w = sc.walls[wi];
-    const bool moving = w.motion.type != MotionSpec::Type::None;
-    if (moving) ++body;
+    const int bodies = wall_bodies(w, dp);
+    const bool moving = bodies > 0;
+    const std::uint16_t first = static_cast<std::uint16_t>(body + 1);
+    body = static_cast<std::uint16_t>(body + bodies);
     for (const Point& q : wall_points(w, dp)) {
       walls.push_back(q);
-      wall_body.push_back(moving ? body : 0);
+      wall_body.push_back(!moving ? 0 : bodies == 1 ? first : static_cast<std::uint16_t>(first + paddle_row(w, q.z, dp)));
       wall_kind.push_back(moving ? Kind::Moving : Kind::Wall);
       wall_index.push_back(static_cast<std::uint16_t>(wi + 1));
     }
@@ -106,17 +121,24 @@ BuiltParticles build_particles(const Scene& sc) {
     return false;
   };
   std::vector<Point> fluid;
+  std::vector<double> surface;  // of each fluid point's region
   for (const Region& r : sc.fluid)
     for (const Point& q : lattice_in(r, dp))
-      if (!near_wall(q)) fluid.push_back(q);
+      if (!near_wall(q)) {
+        fluid.push_back(q);
+        surface.push_back(r.surface);
+      }
 
   // Hydrostatic start: density from the depth below the fluid top of the particle's own column
-  // (columns dp wide), so that a dam-break column and a still tank start in equilibrium.
+  // (columns dp wide), so that a dam-break column and a still tank start in equilibrium; a region with a
+  // named surface measures from it instead (its column top is taken half a particle below it).
   std::map<long, double> top;
-  for (const Point& q : fluid) {
+  for (std::size_t i = 0; i < fluid.size(); ++i) {
+    const Point& q = fluid[i];
+    const double column_top = std::isnan(surface[i]) ? q.z : surface[i] - 0.5 * dp;
     const long c = std::lround(std::floor(q.x / dp));
     auto it = top.find(c);
-    if (it == top.end() || q.z > it->second) top[c] = q.z;
+    if (it == top.end() || column_top > it->second) top[c] = column_top;
   }
   const TaitEOS& eos = sc.physics.eos;
   const double g = std::hypot(sc.physics.gx, sc.physics.gz);

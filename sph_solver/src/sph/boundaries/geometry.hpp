@@ -15,6 +15,12 @@ struct BuiltParticles {
 
 // Wall-particle positions of one wall (all its layers).
 std::vector<Point> wall_points(const WallSpec& w, double dp);
+
+// Moving bodies a wall makes: none if fixed; one per particle row for a paddle coupled in profile mode
+// (each row follows the far field's u at its own height); one otherwise.
+int wall_bodies(const WallSpec& w, double dp);
+// The row (0 = bottom) of a point of a layered paddle.
+int paddle_row(const WallSpec& w, double z, double dp);
 BuiltParticles build_particles(const Scene& scene);
 
 }  // namespace sph

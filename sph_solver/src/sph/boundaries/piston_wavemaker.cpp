@@ -31,6 +31,9 @@ PistonWavemaker::PistonWavemaker(PistonSpec spec) : spec_(std::move(spec)) {
     const double kh = k_ * spec_.depth;
     m1_ = 2 * (std::cosh(2 * kh) - 1) / (std::sinh(2 * kh) + 2 * kh);
     stroke_ = spec_.height / m1_;
+    if (spec_.theory == PistonSpec::Theory::Coupled && spec_.coupling_mode == PistonSpec::CouplingMode::FluxPiston &&
+        spec_.transfer_correction)
+      transfer_ = kh / m1_;
     if (spec_.theory == PistonSpec::Theory::Madsen) {
       const double s = std::sinh(kh);
       second_ = spec_.height * spec_.height / (32 * spec_.depth) * (3 * std::cosh(kh) / (s * s * s) - 2 / m1_);
@@ -62,7 +65,24 @@ double PistonWavemaker::series_value(double t) const {
   return vs[i - 1] + w * (vs[i] - vs[i - 1]);
 }
 
+double PistonWavemaker::coupled_velocity(double t) const {
+  const CouplingInflow& c = *spec_.coupling;
+  if (spec_.coupling_mode == PistonSpec::CouplingMode::Profile) return c.u(t, spec_.layer_z);
+  return transfer_ * c.flux(t) / (c.meta().depth + c.eta(t));
+}
+
 double PistonWavemaker::target_position(double t) const {
+  if (spec_.theory == PistonSpec::Theory::Coupled) {
+    // Trapezoidal integral of the velocity at the far field's sample interval.
+    const double step = spec_.coupling->meta().sample_interval;
+    double x = 0, prev = 0;
+    for (double a = 0; a < t; a += step) {
+      const double b = std::min(a + step, t), v = target_velocity(b);
+      x += 0.5 * (prev + v) * (b - a);
+      prev = v;
+    }
+    return x;
+  }
   if (spec_.theory == PistonSpec::Theory::Series) {
     if (!spec_.series_is_velocity) return series_value(t);
     // Trapezoidal integral of the velocity series up to t.
@@ -79,6 +99,7 @@ double PistonWavemaker::target_position(double t) const {
 }
 
 double PistonWavemaker::target_velocity(double t) const {
+  if (spec_.theory == PistonSpec::Theory::Coupled) return ramp(t) * coupled_velocity(t);
   if (spec_.theory == PistonSpec::Theory::Series) {
     if (spec_.series_is_velocity) return series_value(t);
     const double e = 1e-4;
@@ -91,6 +112,12 @@ double PistonWavemaker::target_velocity(double t) const {
 }
 
 double PistonWavemaker::target_elevation(double t, double x) const {
+  if (spec_.theory == PistonSpec::Theory::Coupled) {
+    // The far-field wave at x in front of the section: eta(x_c) delayed by the travel time x/c. Exact for
+    // a regular wave and its bound harmonics, which travel at the primary wave's phase speed.
+    const double c = omega_ / k_;
+    return ramp(t) * spec_.coupling->eta(t - x / c);
+  }
   if (spec_.theory == PistonSpec::Theory::Series || omega_ == 0) return 0;  // no theory for a user signal
   // The generated wave is in phase with the paddle velocity at the paddle: eta = H/2 cos(wt + phase - kx).
   const double a = omega_ * t + spec_.phase - k_ * x;
@@ -102,10 +129,15 @@ double PistonWavemaker::target_elevation(double t, double x) const {
   return ramp(t) * eta;
 }
 
-void PistonWavemaker::begin_step(double t, double dt, double eta_measured) {
+void PistonWavemaker::begin_step(double t, double dt, double eta_measured, double extra) {
   x_ = position_at(t);
   t_ = t;
-  double u = target_velocity(t);
+  double u = 0.5 * (target_velocity(t) + target_velocity(t + dt));
+  const double tau = spec_.drift_periods * std::max(spec_.period, 1e-9);
+  if (spec_.theory == PistonSpec::Theory::Coupled && spec_.coupling_mode == PistonSpec::CouplingMode::Profile) {
+    signal_mean_ += (u - signal_mean_) * std::min(1.0, dt / tau);
+    u -= signal_mean_;
+  }
   correction_ = 0;
   if (spec_.absorption != PistonSpec::Absorption::None && std::isfinite(eta_measured)) {
     const double gain = spec_.absorption == PistonSpec::Absorption::Linear && m1_ > 0
@@ -113,18 +145,19 @@ void PistonWavemaker::begin_step(double t, double dt, double eta_measured) {
                             : std::sqrt(spec_.gravity / spec_.depth);
     // The gauge moves with the paddle: its distance from the paddle's mean position changes with x_.
     const double error = target_elevation(t, spec_.gauge_distance + x_) - eta_measured;
-    error_mean_ += (error - error_mean_) * std::min(1.0, dt / std::max(spec_.period, 1e-9));
-    correction_ = gain * (error - error_mean_);
+    const double period = std::max(spec_.period, 1e-9);
+    error_lp_ += (error - error_lp_) * std::min(1.0, dt * 40 / period);
+    error_mean_ += (error_lp_ - error_mean_) * std::min(1.0, dt / period);
+    correction_ = gain * (error_lp_ - error_mean_);
     u += correction_;
   }
   // Drift correction: a running mean over drift_periods; beyond drift_fraction of the stroke it is pulled
   // back on the same time scale, switched on smoothly between one and two times that fraction.
-  const double tau = spec_.drift_periods * std::max(spec_.period, 1e-9);
   mean_ += (x_ - mean_) * std::min(1.0, dt / tau);
   const double limit = spec_.drift_fraction * std::max(stroke_, 1e-12);
   const double over = std::clamp((std::abs(mean_) - limit) / limit, 0.0, 1.0);
   drift_ = -over * over * (3 - 2 * over) * mean_ / tau;
-  u += drift_;
+  u += drift_ + extra;
   if (spec_.max_acceleration > 0) u = std::clamp(u, u_ - spec_.max_acceleration * dt, u_ + spec_.max_acceleration * dt);
   u_ = u;
 }
@@ -132,6 +165,8 @@ void PistonWavemaker::begin_step(double t, double dt, double eta_measured) {
 void PistonWavemaker::restore(const State& s) {
   t_ = s.t; x_ = s.x; u_ = s.u; mean_ = s.mean; correction_ = s.correction; drift_ = s.drift;
   error_mean_ = s.error_mean;
+  error_lp_ = s.error_lp;
+  signal_mean_ = s.signal_mean;
 }
 
 double PistonWavemaker::ursell() const {

@@ -5,16 +5,28 @@
 //  - Madsen (1971) second-order correction that suppresses the free second harmonic:
 //    X2(t) = H^2/(32 h) (3 cosh kh / sinh^3 kh - 2/m1) sin(2wt + 2 phase);
 //  - a paddle signal read from a time series (position or velocity);
+//  - the far field through the one-way coupling (DESIGN.md section 5): mode flux_piston moves the paddle with
+//    U_p = Q(t)/(h + eta(t)) times the linear transfer correction kh/m1(kh) (a depth-uniform paddle driven by
+//    the depth-mean velocity under-generates by 1 - m1/kh: 27 % at T = 4 s, h = 10 m); mode profile makes
+//    each paddle layer a wave-maker of its own, moving with the far field's u(z_layer, t) less its running
+//    mean over the drift time scale (the far field's mean current, Stokes drift and return flow, is not a
+//    wave; a layer following it would walk metres away in a few periods);
 //  - active absorption (Schaffer & Klopman 2000 in its long-wave form, as in SPHyCE/Didier et al. 2016):
 //    u_corr = G (eta_target - eta_measured) at a gauge moving with the paddle, G = sqrt(g/h), or the exact
 //    linear piston gain w/m1 at the wave frequency;
-//    The gain acts on the error minus its running mean over one period: a mean set-up in front of a
-//    reflecting structure, or a gauge offset, is not a wave to absorb and would otherwise walk the paddle
-//    away at G times the offset (the high-pass costs 1.2 % of gain and 9 degrees at the wave frequency);
+//    The gain acts on the error band-passed around the wave frequency: minus its running mean over one period
+//    (a mean set-up in front of a reflecting structure, or a gauge offset, is not a wave to absorb and would
+//    otherwise walk the paddle away at G times the offset) and low-passed over T/40 (the gauge at the paddle
+//    reads splashes step to step; fed back at gain G they jerk the paddle, which splashes more). The two
+//    first-order filters' phase shifts cancel at the wave frequency (+9 and -9 degrees), their gains cost
+//    2.4 %;
 //  - drift correction pulling the paddle's running mean back to zero, and an acceleration limit.
 // The paddle velocity is decided once per time step from the gauge reading at the start of the step.
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "sph/coupling/coupling_inflow.hpp"
 
 namespace sph {
 
@@ -22,7 +34,8 @@ namespace sph {
 double wavenumber(double omega, double depth, double g = 9.81);
 
 struct PistonSpec {
-  enum class Theory { Biesel, Madsen, Series };
+  enum class Theory { Biesel, Madsen, Series, Coupled };
+  enum class CouplingMode { FluxPiston, Profile };
   enum class Absorption { None, LongWave, Linear };
   Theory theory = Theory::Biesel;
   double height = 0, period = 0, depth = 0, phase = 0, ramp_periods = 2;
@@ -34,6 +47,10 @@ struct PistonSpec {
   double max_acceleration = 0;        // m/s^2; 0 = no limit
   std::vector<double> series_t, series_v;  // Series: time and position or velocity
   bool series_is_velocity = false;
+  std::shared_ptr<const CouplingInflow> coupling;  // Coupled: the far field at the paddle's rest position
+  CouplingMode coupling_mode = CouplingMode::FluxPiston;
+  bool transfer_correction = true;    // flux_piston: kh/m1 at the far field's wave period
+  double layer_z = 0;                 // profile: this layer's height above the bed (m)
   double gravity = 9.81;
 };
 
@@ -48,21 +65,24 @@ class PistonWavemaker {
   double target_elevation(double t, double x) const;
 
   // Decides the paddle velocity over [t, t + dt] from the elevation measured at the absorption gauge
-  // (relative to still water; NaN if the gauge is dry), then advances the position.
-  void begin_step(double t, double dt, double eta_measured);
+  // (relative to still water; NaN if the gauge is dry), then advances the position. The target part is the
+  // mean of the target velocity at t and t + dt, so the position follows the trapezoidal rule of the target.
+  // `extra` is a velocity added by the caller (the volume correction of a layered paddle).
+  void begin_step(double t, double dt, double eta_measured, double extra = 0);
   double position_at(double t) const { return x_ + u_ * (t - t_); }
   double velocity() const { return u_; }
 
   double wavenumber() const { return k_; }
   double stroke() const { return stroke_; }
+  double transfer() const { return transfer_; }
   double m1() const { return m1_; }
   double ursell() const;
   std::vector<std::string> warnings() const;
   const PistonSpec& spec() const { return spec_; }
 
   // State for checkpoints and logs.
-  struct State { double t, x, u, mean, correction, drift, error_mean; };
-  State state() const { return {t_, x_, u_, mean_, correction_, drift_, error_mean_}; }
+  struct State { double t, x, u, mean, correction, drift, error_mean, error_lp, signal_mean; };
+  State state() const { return {t_, x_, u_, mean_, correction_, drift_, error_mean_, error_lp_, signal_mean_}; }
   void restore(const State& s);
 
  private:
@@ -70,8 +90,9 @@ class PistonWavemaker {
   double ramp_rate(double t) const;
   double series_value(double t) const;
   PistonSpec spec_;
-  double omega_ = 0, k_ = 0, m1_ = 1, stroke_ = 0, second_ = 0;
-  double t_ = 0, x_ = 0, u_ = 0, mean_ = 0, correction_ = 0, drift_ = 0, error_mean_ = 0;
+  double coupled_velocity(double t) const;
+  double omega_ = 0, k_ = 0, m1_ = 1, stroke_ = 0, second_ = 0, transfer_ = 1;
+  double t_ = 0, x_ = 0, u_ = 0, mean_ = 0, correction_ = 0, drift_ = 0, error_mean_ = 0, error_lp_ = 0, signal_mean_ = 0;
 };
 
 }  // namespace sph

@@ -12,7 +12,7 @@ Gauges::Gauges(const Scene& scene, const std::vector<Body>& bodies) {
     series_.back().spec = g;
   }
   for (std::size_t b = 1; b < bodies.size(); ++b) {
-    if (!bodies[b].piston) continue;
+    if (!bodies[b].piston || bodies[b].gauge_body != b) continue;  // a layered paddle logs its gauge layer
     GaugeSpec spec;
     spec.name = bodies[b].name;
     spec.kind = GaugeSpec::Kind::Paddle;
@@ -25,20 +25,26 @@ Gauges::Gauges(const Scene& scene, const std::vector<Body>& bodies) {
 
 double Gauges::surface_level(const State& s, double x) {
   const Scene& sc = *s.scene;
-  const double step = 0.25 * sc.dp;
-  double prev_z = NAN, prev_v = 0;
-  // Scan downwards from the top: the first crossing of 0.5 is the free surface (spray above is ignored
-  // only if it is thinner than half a kernel volume).
+  const double step = 0.25 * sc.dp, thin = 2 * s.physics.h;
+  // Scan downwards from the top for crossings of 0.5. A crossing with fluid below it for at least 2h is the
+  // free surface; a layer thinner than that (spray, drops, a jet tip) is skipped if there is fluid further
+  // down: read as the surface it biases the level upwards, and an absorbing paddle reacting to it walks away.
+  // With nothing below (a thin film on the bed), the lowest thin layer is the surface.
+  double prev_z = NAN, prev_v = 0, candidate = NAN, thin_layer = NAN;
   for (double z = sc.domain_max.z; z >= sc.domain_min.z; z -= step) {
     const real v = sample_point(s.physics, s.grid, s.p, x, z).volume_sum;
-    if (v >= 0.5f) {
-      if (std::isnan(prev_z)) return z;
-      return z + (prev_z - z) * (v - 0.5) / (v - prev_v);
+    if (std::isnan(candidate)) {
+      if (v >= 0.5f) candidate = std::isnan(prev_z) ? z : z + (prev_z - z) * (v - 0.5) / (v - prev_v);
+    } else if (v < 0.5f) {
+      thin_layer = candidate;
+      candidate = NAN;
+    } else if (candidate - z >= thin) {
+      return candidate;
     }
     prev_z = z;
     prev_v = v;
   }
-  return std::numeric_limits<double>::quiet_NaN();
+  return std::isnan(candidate) ? thin_layer : candidate;
 }
 
 void Gauges::sample(const State& s) {

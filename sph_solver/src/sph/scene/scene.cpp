@@ -9,6 +9,8 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "sph/io/hdf5_file.hpp"
+
 namespace sph {
 
 namespace {
@@ -238,6 +240,41 @@ bool Region::contains(double x, double z) const {
   return in;
 }
 
+// A paddle driven by the far field: the coupling file, its mode, and the checks that the file fits the
+// scene (depth, section position); the time span is checked once time.end is known.
+void read_coupled_paddle(Section& m, PistonSpec& ps, const std::string& source) {
+  const std::string file = m.string("coupling_file", "");
+  if (file.empty()) m.fail("coupling_file", "missing; theory = \"coupled\" needs the far field's coupling.h5");
+  std::filesystem::path fp(file);
+  if (fp.is_relative()) fp = std::filesystem::path(source).parent_path() / fp;
+  if (!std::filesystem::exists(fp)) m.fail("coupling_file", "cannot open " + fp.string());
+  try {
+    ps.coupling = CouplingInflow::load(fp.string());
+  } catch (const IoError& e) {
+    m.fail("coupling_file", e.what());
+  }
+  const CouplingMeta& meta = ps.coupling->meta();
+  ps.coupling_mode = m.choice("coupling_mode", "flux_piston", {"flux_piston", "profile"}) == "profile"
+                         ? PistonSpec::CouplingMode::Profile
+                         : PistonSpec::CouplingMode::FluxPiston;
+  ps.transfer_correction = m.boolean("transfer_correction", true);
+  if (std::abs(meta.depth - ps.depth) > 1e-6 * ps.depth)
+    m.fail("depth", Section::fmt(ps.depth) + " m differs from the coupling file's depth " + Section::fmt(meta.depth) +
+                        " m (" + fp.string() + "); the far field and the near field must share the still-water depth");
+  if (m.has("coupling_x")) {
+    const double x = m.number("coupling_x", 0, "m (far-field x of the paddle face at rest)");
+    const double tol = 0.5 * meta.cell_length + 1e-9;
+    if (std::abs(x - meta.x_c) > tol && std::abs(x - meta.x_c_requested) > tol)
+      m.fail("coupling_x", Section::fmt(x) + " m is not the coupling file's section x_c = " + Section::fmt(meta.x_c) +
+                               " m (requested " + Section::fmt(meta.x_c_requested) + " m, cells " +
+                               Section::fmt(meta.cell_length) + " m long)");
+  }
+  ps.height = meta.wave_height;
+  ps.period = meta.wave_period;
+  const std::string ab = m.choice("absorption", "long_wave", {"none", "long_wave", "linear"});
+  ps.absorption = ab == "none" ? PistonSpec::Absorption::None : ab == "linear" ? PistonSpec::Absorption::Linear : PistonSpec::Absorption::LongWave;
+}
+
 Scene parse_scene(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
   toml::table root;
   try {
@@ -330,7 +367,13 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
       s.finish();
     }
   };
-  each_table("fluid", [&](Section& s) { sc.fluid.push_back(read_region(s, false)); });
+  each_table("fluid", [&](Section& s) {
+    Region r = read_region(s, false);
+    // Under a structure (the chamber's front wall) a column's top is the structure's underside, not the sea
+    // surface: such a region names the surface its hydrostatic start is measured from.
+    r.surface = s.number("surface", NAN, "m (z of the free surface for the initial hydrostatic pressure)");
+    sc.fluid.push_back(std::move(r));
+  });
   each_table("wall", [&](Section& s) {
     WallSpec w;
     w.name = s.string("name", "wall" + std::to_string(sc.walls.size()));
@@ -341,11 +384,16 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     if (mt == "piston") {
       w.motion.type = MotionSpec::Type::Piston;
       PistonSpec& ps = w.motion.piston;
-      const std::string theory = m.choice("theory", "biesel", {"biesel", "madsen", "series"});
-      ps.theory = theory == "madsen" ? PistonSpec::Theory::Madsen : theory == "series" ? PistonSpec::Theory::Series : PistonSpec::Theory::Biesel;
+      const std::string theory = m.choice("theory", "biesel", {"biesel", "madsen", "series", "coupled"});
+      ps.theory = theory == "madsen"    ? PistonSpec::Theory::Madsen
+                  : theory == "series"  ? PistonSpec::Theory::Series
+                  : theory == "coupled" ? PistonSpec::Theory::Coupled
+                                        : PistonSpec::Theory::Biesel;
       ps.depth = m.required_number("depth", "m", 0, INFINITY, true);
       ps.still_water_level = m.number("still_water_level", ps.depth, "m (z of the still-water surface)");
-      if (ps.theory == PistonSpec::Theory::Series) {
+      if (ps.theory == PistonSpec::Theory::Coupled) {
+        read_coupled_paddle(m, ps, source);
+      } else if (ps.theory == PistonSpec::Theory::Series) {
         const std::string file = m.string("series_file", "");
         if (file.empty()) m.fail("series_file", "missing; theory = \"series\" needs a CSV file of t and position (or velocity)");
         ps.series_is_velocity = m.choice("series_kind", "position", {"position", "velocity"}) == "velocity";
@@ -380,7 +428,8 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
         ps.absorption = ab == "none" ? PistonSpec::Absorption::None : ab == "linear" ? PistonSpec::Absorption::Linear : PistonSpec::Absorption::LongWave;
       }
       ps.phase = m.number("phase", 0, "rad");
-      ps.ramp_periods = m.number("ramp_periods", 2, "periods", 0, 1000);
+      // The far field is already ramped: a coupled paddle follows it from rest unless asked otherwise.
+      ps.ramp_periods = m.number("ramp_periods", ps.theory == PistonSpec::Theory::Coupled ? 0 : 2, "periods", 0, 1000);
       ps.gauge_distance = m.number("gauge_distance", -1, "m", 0, INFINITY);  // default set below from h
       ps.drift_fraction = m.number("drift_fraction", 0.05, "(of the stroke)", 0, 10, true);
       ps.drift_periods = m.number("drift_periods", 3, "periods", 0, 1e6, true);
@@ -491,13 +540,17 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     PistonSpec& ps = w.motion.piston;
     ps.gravity = gmag;
     if (ps.gauge_distance < 0) ps.gauge_distance = 4 * po.h;  // a few smoothing lengths: clear of the paddle's kernel
+    if (ps.coupling && ps.coupling->t_end() < sc.t_end - 1e-9)
+      throw SceneError(source + ": time.end: " + Section::fmt(sc.t_end) + " s is beyond the coupling file " +
+                       ps.coupling->path() + ", which covers 0 to " + Section::fmt(ps.coupling->t_end()) +
+                       " s; shorten time.end or run the far field longer");
     if (w.region.shape != Region::Shape::Box)
       throw SceneError(source + ": wall \"" + w.name + "\": a piston must be a box (its face is the box's max x)");
     for (const std::string& warn : PistonWavemaker(ps).warnings()) sc.warnings.push_back("wall \"" + w.name + "\": " + warn);
   }
   po.eos = TaitEOS(static_cast<real>(rho0), static_cast<real>(c0), static_cast<real>(gamma));
   for (const auto& gs : sc.gauges)
-    if (gs.kind != GaugeSpec::Kind::SurgeFront && !inside_domain(gs.position.x, gs.kind == GaugeSpec::Kind::Elevation ? sc.domain_min.z : gs.position.z))
+    if (gs.kind != GaugeSpec::Kind::SurgeFront && gs.kind != GaugeSpec::Kind::Force && !inside_domain(gs.position.x, gs.kind == GaugeSpec::Kind::Elevation ? sc.domain_min.z : gs.position.z))
       throw SceneError(source + ": gauge \"" + gs.name + "\": position outside the domain");
   const double n_particles = (sc.domain_max.x - sc.domain_min.x) * (sc.domain_max.z - sc.domain_min.z) / (sc.dp * sc.dp);
   if (n_particles > 2e9) throw SceneError(source + ": resolution.dp: " + Section::fmt(sc.dp) + " m would put up to " + Section::fmt(n_particles) + " particles in the domain; the limit is 2e9");

@@ -2,6 +2,7 @@
 // Scene description (TOML) read into plain structs, validated before any particle is made.
 // Every value is SI. Unknown keys, wrong types, impossible geometry and an under-resolved sound speed
 // are reported as one SceneError naming the key and what would be valid.
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -25,6 +26,8 @@ struct Region {
   Shape shape = Shape::Box;
   Point min, max;                 // box and tank (tank: inner faces; open at the top)
   std::vector<Point> polygon;     // polygon vertices, closed implicitly
+  double surface = NAN;           // fluid: z of the free surface its initial hydrostatic pressure is measured
+                                  // from (NaN: the top of each particle column, as for a dam-break block)
   bool contains(double x, double z) const;  // box and polygon
 };
 

@@ -17,6 +17,7 @@ namespace sph {
 
 namespace {
 using clock_type = std::chrono::steady_clock;
+constexpr std::size_t kPistonValues = 11;  // PistonWavemaker::State (9), gauge zero, displaced mean, per body
 
 double seconds_since(clock_type::time_point t0) {
   return std::chrono::duration<double>(clock_type::now() - t0).count();
@@ -42,13 +43,25 @@ Simulation::Simulation(Scene scene, RunOptions options)
   integrator_ = make_integrator(scene_.integrator, scene_.verlet_euler_every);
   state_.bodies.resize(1);
   for (const auto& w : scene_.walls) {
-    if (w.motion.type == MotionSpec::Type::None) continue;
-    Body b;
-    b.motion = w.motion;
-    b.name = w.name;
-    b.face_x = w.region.max.x;
-    if (w.motion.type == MotionSpec::Type::Piston) b.piston.emplace(w.motion.piston);
-    state_.bodies.push_back(std::move(b));
+    const int n = wall_bodies(w, scene_.dp);
+    const std::size_t first = state_.bodies.size();
+    const PistonSpec& ps = w.motion.piston;
+    // A layered paddle reads one gauge, placed by its row just below the still-water level.
+    const std::size_t reference = first + (n > 1 ? paddle_row(w, ps.still_water_level - 0.5 * scene_.dp, scene_.dp) : 0);
+    for (int j = 0; j < n; ++j) {
+      Body b;
+      b.motion = w.motion;
+      b.name = n > 1 ? w.name + "[" + std::to_string(j) + "]" : w.name;
+      b.face_x = w.region.max.x;
+      b.gauge_body = n > 1 ? reference : first + j;
+      if (w.motion.type == MotionSpec::Type::Piston) {
+        PistonSpec layer = ps;
+        layer.layer_z = w.region.min.z + (j + 0.5) * scene_.dp - (ps.still_water_level - ps.depth);
+        b.piston.emplace(layer);
+      }
+      state_.bodies.push_back(std::move(b));
+    }
+    if (n > 1) state_.bodies[reference].name = w.name;
   }
   gauges_ = Gauges(scene_, state_.bodies);
   for (const auto& w : scene_.warnings) std::fprintf(stderr, "sph: warning: %s\n", w.c_str());
@@ -192,11 +205,12 @@ void Simulation::write_checkpoint() {
     dg.attr("max_acc", static_cast<double>(d.max_acc));
     dg.attr("dt_cv", static_cast<double>(d.dt_cv));
     std::vector<double> disp;
-    std::vector<double> piston_state;  // t, x, u, mean, correction, drift, error mean, gauge zero per body
+    std::vector<double> piston_state;  // kPistonValues per body
     for (const Body& b : state_.bodies) {
       disp.push_back(b.disp);
       const auto ps = b.piston ? b.piston->state() : PistonWavemaker::State{};
-      piston_state.insert(piston_state.end(), {ps.t, ps.x, ps.u, ps.mean, ps.correction, ps.drift, ps.error_mean, b.gauge_zero});
+      piston_state.insert(piston_state.end(), {ps.t, ps.x, ps.u, ps.mean, ps.correction, ps.drift, ps.error_mean,
+                                               ps.error_lp, ps.signal_mean, b.gauge_zero, b.displaced_mean});
     }
     f.write("body_displacement", disp);
     f.write("piston_state", piston_state);
@@ -248,13 +262,14 @@ void Simulation::read_checkpoint() {
   n_boundary_ = static_cast<std::size_t>(f.attr_double("n_boundary"));
   const auto disp = f.read<double>("body_displacement");
   const auto ps = f.read<double>("piston_state");
-  if (disp.size() != state_.bodies.size() || ps.size() != 8 * disp.size())
+  if (disp.size() != state_.bodies.size() || ps.size() != kPistonValues * disp.size())
     throw IoError(path.string() + ": moving bodies differ from the scene's");
   for (std::size_t b = 0; b < state_.bodies.size(); ++b) {
     state_.bodies[b].disp = disp[b];
-    const double* q = &ps[8 * b];
-    if (state_.bodies[b].piston) state_.bodies[b].piston->restore({q[0], q[1], q[2], q[3], q[4], q[5], q[6]});
-    state_.bodies[b].gauge_zero = q[7];
+    const double* q = &ps[kPistonValues * b];
+    if (state_.bodies[b].piston) state_.bodies[b].piston->restore({q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8]});
+    state_.bodies[b].gauge_zero = q[9];
+    state_.bodies[b].displaced_mean = q[10];
   }
   const H5Group lg = f.open_group("lost");
   const auto ids = lg.read<std::uint32_t>("id");

@@ -74,16 +74,41 @@ void State::clamp_boundary_density() {
 namespace sph {
 
 void State::steer_wavemakers(double dt) {
+  // Gauges first, once per gauge body: the layers of a layered paddle share their surface layer's.
+  std::vector<double> eta(bodies.size(), NAN);
   for (std::size_t b = 1; b < bodies.size(); ++b) {
-    Body& body = bodies[b];
+    const Body& body = bodies[b];
+    if (!body.piston || body.gauge_body != b) continue;
+    const PistonSpec& ps = body.piston->spec();
+    if (ps.absorption != PistonSpec::Absorption::None)
+      eta[b] = Gauges::surface_level(*this, body.face_x + body.disp + ps.gauge_distance) - body.gauge_zero;
+  }
+  // The layers of a layered paddle follow their own signals and drift corrections; nothing of that holds the
+  // water volume their wet part displaces, which the upper layers (wet only under the crests) bias forwards.
+  // A uniform velocity pulls that volume back to zero on the drift time scale, as a piston's own drift
+  // correction does for its one body.
+  std::vector<double> displaced(bodies.size(), 0.0);
+  for (std::size_t b = 1; b < bodies.size(); ++b) {
+    const Body& body = bodies[b];
     if (!body.piston) continue;
     const PistonSpec& ps = body.piston->spec();
-    const double x_gauge = body.face_x + body.disp + ps.gauge_distance;
-    const double eta = ps.absorption == PistonSpec::Absorption::None
-                           ? NAN
-                           : Gauges::surface_level(*this, x_gauge) - body.gauge_zero;
-    body.piston->begin_step(t, dt, eta);
+    if (ps.theory != PistonSpec::Theory::Coupled || ps.coupling_mode != PistonSpec::CouplingMode::Profile) continue;
+    const double surface = ps.depth + (std::isfinite(eta[body.gauge_body]) ? eta[body.gauge_body] : 0.0);
+    const double dz = scene->dp;
+    const double wet = std::clamp((surface - (ps.layer_z - 0.5 * dz)) / dz, 0.0, 1.0);
+    displaced[body.gauge_body] += wet * body.disp * dz;
   }
+  std::vector<double> extra(bodies.size(), 0.0);
+  for (std::size_t b = 1; b < bodies.size(); ++b) {
+    Body& body = bodies[b];
+    if (!body.piston || body.gauge_body != b || displaced[b] == 0.0) continue;
+    const PistonSpec& ps = body.piston->spec();
+    const double tau = ps.drift_periods * std::max(ps.period, 1e-9);
+    body.displaced_mean += (displaced[b] - body.displaced_mean) * std::min(1.0, dt / tau);
+    extra[b] = -body.displaced_mean / (ps.depth * tau);
+  }
+  for (std::size_t b = 1; b < bodies.size(); ++b)
+    if (bodies[b].piston) bodies[b].piston->begin_step(t, dt, eta[bodies[b].gauge_body], extra[bodies[b].gauge_body]);
 }
 
 void State::zero_wavemaker_gauges() {

@@ -17,6 +17,10 @@ struct Body {
   double disp = 0;                        // current displacement along motion.direction (m)
   double face_x = 0;                      // piston: x of the paddle face at rest
   double gauge_zero = NAN;                // piston: still level its absorption gauge read at t = 0 (z, m)
+  std::size_t gauge_body = 0;             // piston: the body whose absorption gauge it reads (itself, or the
+                                          // surface layer of a layered paddle: one gauge for all layers)
+  double displaced_mean = 0;              // layered paddle (its gauge body): running mean of the water volume
+                                          // its wet layers displace, per unit width (m^2)
   std::string name;
   std::optional<PistonWavemaker> piston;  // set for a wave-maker: its motion is decided step by step
 

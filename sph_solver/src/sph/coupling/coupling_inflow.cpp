@@ -1,0 +1,100 @@
+#include "sph/coupling/coupling_inflow.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sph/io/hdf5_file.hpp"
+
+namespace sph {
+
+MonotoneCubic::MonotoneCubic(std::vector<double> t, std::vector<double> y)
+    : t_(std::move(t)), y_(std::move(y)), slope_(t_.size(), 0) {
+  const std::size_t n = t_.size();
+  if (n < 2) return;
+  std::vector<double> delta(n - 1);
+  for (std::size_t i = 0; i + 1 < n; ++i) delta[i] = (y_[i + 1] - y_[i]) / (t_[i + 1] - t_[i]);
+  // Interior slopes: zero at a local extremum, else the weighted harmonic mean of the neighbouring secants
+  // (Fritsch & Butland 1984), which keeps every interval monotone; one-sided secants at the ends.
+  slope_[0] = delta[0];
+  slope_[n - 1] = delta[n - 2];
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    if (delta[i - 1] * delta[i] <= 0) continue;
+    const double h0 = t_[i] - t_[i - 1], h1 = t_[i + 1] - t_[i];
+    const double w0 = 2 * h1 + h0, w1 = h1 + 2 * h0;
+    slope_[i] = (w0 + w1) / (w0 / delta[i - 1] + w1 / delta[i]);
+  }
+}
+
+std::size_t MonotoneCubic::interval(const std::vector<double>& t, double at) {
+  const auto it = std::upper_bound(t.begin(), t.end(), at);
+  return static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(it - t.begin() - 1, 0, static_cast<std::ptrdiff_t>(t.size()) - 2));
+}
+
+double MonotoneCubic::operator()(double t) const {
+  if (t_.empty()) return 0;
+  if (t <= t_.front()) return y_.front();
+  if (t >= t_.back()) return y_.back();
+  const std::size_t i = interval(t_, t);
+  const double h = t_[i + 1] - t_[i], s = (t - t_[i]) / h;
+  const double s2 = s * s, s3 = s2 * s;
+  return (2 * s3 - 3 * s2 + 1) * y_[i] + (s3 - 2 * s2 + s) * h * slope_[i] + (-2 * s3 + 3 * s2) * y_[i + 1] +
+         (s3 - s2) * h * slope_[i + 1];
+}
+
+std::shared_ptr<const CouplingInflow> CouplingInflow::load(const std::string& path) {
+  auto c = std::make_shared<CouplingInflow>();
+  c->path_ = path;
+  const H5File f = H5File::open(path);
+  CouplingMeta& m = c->meta_;
+  m.schema = f.attr_string("schema");
+  if (m.schema != "owc-coupling/1")
+    throw IoError(path + ": schema \"" + m.schema + "\", expected \"owc-coupling/1\" (coupling/SCHEMA.md)");
+  m.depth = f.attr_double("depth");
+  m.x_c = f.attr_double("x_c");
+  m.x_c_requested = f.attr_double("x_c_requested");
+  m.wave_height = f.attr_double("wave_height");
+  m.wave_period = f.attr_double("wave_period");
+  m.wavelength = f.attr_double("wavelength");
+  m.sample_interval = f.attr_double("sample_interval");
+  m.cell_length = m.wavelength / f.attr_double("cells_per_wavelength");
+  m.source_case_hash = f.attr_string("source_case_hash");
+
+  std::vector<double> t = f.read<double>("t");
+  const std::vector<double> z = f.read<double>("z"), eta = f.read<double>("eta"), q = f.read<double>("Q");
+  const std::vector<double> u = f.read<double>("u"), alpha = f.read<double>("alpha");
+  const std::size_t nt = t.size(), nz = z.size();
+  if (nt < 2 || nz < 1 || eta.size() != nt || q.size() != nt || u.size() != nt * nz || alpha.size() != nt * nz)
+    throw IoError(path + ": datasets t, z, eta, Q, u, alpha have inconsistent shapes");
+  for (std::size_t i = 1; i < nt; ++i)
+    if (!(t[i] > t[i - 1])) throw IoError(path + ": t is not increasing at sample " + std::to_string(i));
+  if (!(t[0] > 0)) throw IoError(path + ": t must start after 0 (the state at t = 0 is still water)");
+  // The far field starts from still water at t = 0: that sample is implied, not stored.
+  std::vector<double> ts{0.0};
+  ts.insert(ts.end(), t.begin(), t.end());
+  auto with_rest = [](std::vector<double> v) { v.insert(v.begin(), 0.0); return v; };
+  c->t_end_ = ts.back();
+  c->eta_ = MonotoneCubic(ts, with_rest(eta));
+  c->flux_ = MonotoneCubic(ts, with_rest(q));
+  c->z_ = z;
+  // Water-only profile: above the top cell with alpha >= 0.5 each cell takes that cell's velocity.
+  std::vector<std::vector<double>> col(nz, std::vector<double>(nt + 1, 0.0));
+  for (std::size_t i = 0; i < nt; ++i) {
+    std::size_t top = 0;
+    for (std::size_t k = 0; k < nz; ++k)
+      if (alpha[i * nz + k] >= 0.5) top = k;
+    for (std::size_t k = 0; k < nz; ++k) col[k][i + 1] = u[i * nz + std::min(k, top)];
+  }
+  c->u_.reserve(nz);
+  for (std::size_t k = 0; k < nz; ++k) c->u_.emplace_back(ts, std::move(col[k]));
+  return c;
+}
+
+double CouplingInflow::u(double t, double z) const {
+  if (z <= z_.front()) return u_.front()(t);
+  if (z >= z_.back()) return u_.back()(t);
+  const std::size_t k = MonotoneCubic::interval(z_, z);
+  const double w = (z - z_[k]) / (z_[k + 1] - z_[k]);
+  return (1 - w) * u_[k](t) + w * u_[k + 1](t);
+}
+
+}  // namespace sph

@@ -1,0 +1,214 @@
+// Coupling inflow: the monotone interpolant, reading coupling.h5, and the coupled paddle's velocity against
+// linear theory in both modes, with and without the transfer correction; scene checks of the file.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+
+#include "sph/boundaries/piston_wavemaker.hpp"
+#include "sph/coupling/coupling_inflow.hpp"
+#include "sph/io/hdf5_file.hpp"
+#include "sph/scene/scene.hpp"
+
+using namespace sph;
+
+namespace {
+
+constexpr double kG = 9.81;
+
+struct LinearWave {
+  double h = 10, a = 0.01, T = 4, current = 0;  // current: a uniform mean flow added to u
+  double w() const { return 2 * M_PI / T; }
+  double k() const { return wavenumber(w(), h); }
+  double eta(double t) const { return a * std::cos(w() * t); }
+  double u(double t, double z) const {
+    return current + a * w() * std::cosh(k() * z) / std::sinh(k() * h) * std::cos(w() * t);
+  }
+  double q(double t) const { return current * h + a * w() / k() * std::cos(w() * t); }  // integral of u, bed to SWL
+};
+
+// A coupling file as the far field writes it, from a linear wave: 50 samples per period, a column of
+// cells of 0.25 m up to 15 m (air above the surface: alpha = 0, u = 0 there).
+std::string write_file(const LinearWave& wave, double t_end, const std::string& name) {
+  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+  const double si = wave.T / 50;
+  std::vector<double> t, z, dz, u, w, alpha, eta, q;
+  for (double zc = 0.125; zc < 15; zc += 0.25) { z.push_back(zc); dz.push_back(0.25); }
+  for (int i = 1; i * si <= t_end + 1e-9; ++i) {
+    const double ti = i * si;
+    t.push_back(ti);
+    eta.push_back(wave.eta(ti));
+    q.push_back(wave.q(ti));
+    for (double zc : z) {
+      const bool wet = zc < wave.h + wave.eta(ti);
+      u.push_back(wet ? wave.u(ti, zc) : 0.0);
+      w.push_back(0.0);
+      alpha.push_back(wet ? 1.0 : 0.0);
+    }
+  }
+  H5File f = H5File::create(path);
+  f.attr("schema", "owc-coupling/1");
+  f.attr("depth", wave.h);
+  f.attr("x_c", 40.0);
+  f.attr("x_c_requested", 40.0);
+  f.attr("wave_height", 2 * wave.a);
+  f.attr("wave_period", wave.T);
+  f.attr("wavelength", 2 * M_PI / wave.k());
+  f.attr("sample_interval", si);
+  f.attr("cells_per_wavelength", 100.0);
+  f.attr("source_case_hash", "test");
+  f.write("t", t); f.write("z", z); f.write("dz", dz); f.write("u", u); f.write("w", w);
+  f.write("alpha", alpha); f.write("eta", eta); f.write("Q", q);
+  return path;
+}
+
+PistonSpec coupled(const std::string& file, PistonSpec::CouplingMode mode, bool transfer) {
+  PistonSpec s;
+  s.theory = PistonSpec::Theory::Coupled;
+  s.coupling = CouplingInflow::load(file);
+  s.coupling_mode = mode;
+  s.transfer_correction = transfer;
+  s.depth = s.coupling->meta().depth;
+  s.still_water_level = s.depth;
+  s.height = s.coupling->meta().wave_height;
+  s.period = s.coupling->meta().wave_period;
+  s.ramp_periods = 0;
+  s.absorption = PistonSpec::Absorption::None;
+  return s;
+}
+
+// Amplitude of the first harmonic of f over one period starting at t0.
+double amplitude(const std::function<double(double)>& f, double T, double t0) {
+  double c = 0, s = 0;
+  const int n = 400;
+  for (int i = 0; i < n; ++i) {
+    const double t = t0 + T * i / n;
+    c += f(t) * std::cos(2 * M_PI * t / T) * 2 / n;
+    s += f(t) * std::sin(2 * M_PI * t / T) * 2 / n;
+  }
+  return std::hypot(c, s);
+}
+
+}  // namespace
+
+TEST(MonotoneCubic, ReproducesASineAndDoesNotOvershootAStep) {
+  std::vector<double> t, y, ys;
+  for (int i = 0; i <= 100; ++i) { t.push_back(i * 0.02); y.push_back(std::sin(2 * M_PI * t.back())); ys.push_back(i < 50 ? 0.0 : 1.0); }
+  const MonotoneCubic sine(t, y), step(t, ys);
+  double worst = 0, lo = 0, hi = 0;
+  for (double x = 0; x <= 2; x += 0.0013) {
+    worst = std::max(worst, std::abs(sine(x) - std::sin(2 * M_PI * x)));
+    lo = std::min(lo, step(x));
+    hi = std::max(hi, step(x));
+  }
+  EXPECT_LT(worst, 2e-3);  // 50 samples per period
+  EXPECT_GE(lo, 0.0);
+  EXPECT_LE(hi, 1.0);
+}
+
+TEST(CouplingInflow, ReadsAndInterpolatesTheFile) {
+  const LinearWave wave;
+  const auto c = CouplingInflow::load(write_file(wave, 40, "owc_coupling_read.h5"));
+  EXPECT_NEAR(c->t_end(), 40, 1e-9);
+  EXPECT_DOUBLE_EQ(c->eta(0), 0);  // still water at t = 0 is implied
+  for (double t : {10.03, 17.5, 33.3}) {
+    EXPECT_NEAR(c->eta(t), wave.eta(t), 1e-3 * wave.a * 2);
+    EXPECT_NEAR(c->flux(t), wave.q(t), 2e-3 * wave.q(0));
+    EXPECT_NEAR(c->u(t, 5.1), wave.u(t, 5.1), 2e-3 * wave.u(0, 10) + 1e-3 * std::abs(wave.u(t, 5.1)));
+    // Above the far-field surface the top water cell's velocity is carried, not the air's zero.
+    EXPECT_NEAR(c->u(t, 14.0), c->u(t, wave.h + wave.eta(t) - 0.3), 0.2 * wave.u(0, 10));
+  }
+}
+
+TEST(CouplingInflow, FluxPistonNeedsTheTransferCorrectionAtT4) {
+  const LinearWave wave;  // T = 4 s, h = 10 m: kh = 2.57
+  const std::string file = write_file(wave, 40, "owc_coupling_flux.h5");
+  const PistonWavemaker with(coupled(file, PistonSpec::CouplingMode::FluxPiston, true));
+  const PistonWavemaker without(coupled(file, PistonSpec::CouplingMode::FluxPiston, false));
+  PistonSpec biesel_spec;
+  biesel_spec.height = 2 * wave.a; biesel_spec.period = wave.T; biesel_spec.depth = wave.h; biesel_spec.ramp_periods = 0;
+  const PistonWavemaker biesel(biesel_spec);
+  const double target = amplitude([&](double t) { return biesel.target_velocity(t); }, wave.T, 20);
+  const double got = amplitude([&](double t) { return with.target_velocity(t); }, wave.T, 20);
+  const double bare = amplitude([&](double t) { return without.target_velocity(t); }, wave.T, 20);
+  EXPECT_NEAR(got / target, 1, 0.01);
+  const double kh = wave.k() * wave.h;
+  EXPECT_NEAR(bare / target, with.m1() / kh, 0.01);  // the depth-mean flux alone under-generates by 1 - m1/kh
+  EXPECT_NEAR(1 - with.m1() / kh, 0.27, 0.01);
+}
+
+TEST(CouplingInflow, ProfileLayersFollowTheLocalVelocity) {
+  const LinearWave wave;
+  const std::string file = write_file(wave, 40, "owc_coupling_profile.h5");
+  for (double z : {1.0, 5.0, 9.5}) {
+    PistonSpec s = coupled(file, PistonSpec::CouplingMode::Profile, true);
+    s.layer_z = z;
+    const PistonWavemaker layer(s);
+    EXPECT_DOUBLE_EQ(layer.transfer(), 1.0);
+    const double got = amplitude([&](double t) { return layer.target_velocity(t); }, wave.T, 20);
+    EXPECT_NEAR(got, wave.a * wave.w() * std::cosh(wave.k() * z) / std::sinh(wave.k() * wave.h), 0.01 * wave.a * wave.w()) << z;
+  }
+}
+
+TEST(CouplingInflow, TargetElevationIsTheSectionsWaveDelayed) {
+  const LinearWave wave;
+  const PistonWavemaker p(coupled(write_file(wave, 40, "owc_coupling_eta.h5"), PistonSpec::CouplingMode::FluxPiston, true));
+  const double c = wave.w() / wave.k(), x = 1.3;
+  for (double t : {12.0, 21.7}) EXPECT_NEAR(p.target_elevation(t, x), wave.eta(t - x / c), 2e-3 * wave.a);
+}
+
+namespace {
+std::string coupled_scene(const std::string& file, double depth, double end, const std::string& extra = "") {
+  return "[domain]\nmin = [-3.0, -1.0]\nmax = [40.0, 15.0]\n[resolution]\ndp = 0.5\n[time]\nend = " + std::to_string(end) +
+         "\n[physics]\nreference_depth = 10.0\n[[fluid]]\nmin = [0.0, 0.0]\nmax = [39.0, 10.0]\n"
+         "[[wall]]\nname = \"tank\"\nshape = \"tank\"\nmin = [-2.0, 0.0]\nmax = [39.0, 14.0]\n"
+         "[[wall]]\nname = \"paddle\"\nmin = [-1.5, 0.0]\nmax = [0.0, 14.0]\n[wall.motion]\ntype = \"piston\"\n"
+         "theory = \"coupled\"\ncoupling_file = \"" + file + "\"\ndepth = " + std::to_string(depth) + "\n" + extra;
+}
+}  // namespace
+
+TEST(CouplingInflow, SceneChecksTheFileAgainstTheScene) {
+  const std::string file = write_file(LinearWave{}, 40, "owc_coupling_scene.h5");
+  EXPECT_NO_THROW(parse_scene(coupled_scene(file, 10, 30), "ok.toml"));
+  auto message = [](const std::string& text) {
+    try { parse_scene(text, "bad.toml"); } catch (const SceneError& e) { return std::string(e.what()); }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(coupled_scene(file, 10, 60)).find("time.end: 60 s is beyond the coupling file"), std::string::npos)
+      << message(coupled_scene(file, 10, 60));
+  EXPECT_NE(message(coupled_scene(file, 12, 30)).find("wall[1].motion.depth: 12 m differs from the coupling file's depth 10 m"),
+            std::string::npos) << message(coupled_scene(file, 12, 30));
+  EXPECT_NE(message(coupled_scene(file, 10, 30, "coupling_x = 45.0\n")).find("coupling_x: 45 m is not the coupling file's section"),
+            std::string::npos) << message(coupled_scene(file, 10, 30, "coupling_x = 45.0\n"));
+  EXPECT_NE(message(coupled_scene("/nonexistent/coupling.h5", 10, 30)).find("coupling_file: cannot open /nonexistent/coupling.h5"),
+            std::string::npos);
+  EXPECT_NE(message(coupled_scene(file, 10, 30, "coupling_mode = \"inlet\"\n")).find("\"inlet\" is not valid; valid: flux_piston, profile"),
+            std::string::npos);
+}
+
+// A mean current in the far field (Stokes drift, return flow) is not a wave: a layer that followed it would
+// walk away. The layer keeps the wave (within 1 %) and drops the current.
+TEST(CouplingInflow, ProfileLayersDropTheMeanCurrent) {
+  LinearWave wave;
+  wave.current = 0.05;
+  PistonSpec s = coupled(write_file(wave, 200, "owc_coupling_current.h5"), PistonSpec::CouplingMode::Profile, true);
+  s.layer_z = 5;
+  s.drift_fraction = 1e6;  // drift correction off: the running mean alone must remove the current
+  PistonWavemaker p(s);
+  const double dt = 2e-3, T = wave.T;
+  double t = 0, mean = 0, c = 0, sn = 0;
+  const int n = static_cast<int>(T / dt);
+  for (int i = 0; i < 40 * n; ++i, t += dt) {
+    p.begin_step(t, dt, NAN);
+    if (i >= 39 * n) {
+      mean += p.velocity() / n;
+      c += p.velocity() * std::cos(wave.w() * t) * 2.0 / n;
+      sn += p.velocity() * std::sin(wave.w() * t) * 2.0 / n;
+    }
+  }
+  const double amp = wave.u(0, 5) - wave.current;
+  EXPECT_LT(std::abs(mean), 0.02 * wave.current);
+  EXPECT_NEAR(std::hypot(c, sn), amp, 0.01 * amp);
+}

@@ -1,0 +1,118 @@
+"""Coupled empty flume, quick variant: a tiny real interFoam far field drives the SPH paddle through
+coupling.h5, in both modes (profile with looser bounds, see below); SPH against RANS at the same x, stage
+caching, and scene errors.
+
+Coarse on purpose (SPH H/dp = 4, far field 5 cells per H, 44 s: two settled periods at 0.5 L): the SPH wave
+loses height over its first half wavelength at this resolution (the SPH-only piston flume measured -10.5 %
+at 0.5 L, tests/test_wave_flume.py), so the amplitude tolerance is -25/+10 % and phase 25 degrees; the
+full-resolution criteria (5 %, 10 degrees at H/dp >= 10) are checked by `make validate CASES=coupled_flume`.
+"""
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import pytest
+
+from workflows import scene_file
+from workflows.coupled import plan_coupled, run_coupled
+from workflows.far_field_scene import SceneError
+
+SCENE = Path(__file__).parents[1] / "scenes" / "coupled_flume.toml"
+
+
+def quick_scene(**sph_motion) -> dict:
+    s = scene_file.load(SCENE, ["resolution.dp=0.5", "time.end=44.0"])
+    s["gauge"] = [g for g in s["gauge"] if g["name"] == "eta_0.5L"]  # the far field settles there first
+    s["far_field"]["resolution"]["dp"] = 0.2
+    s["far_field"]["wave"]["ramp_periods"] = 1.0
+    s["far_field"]["numerics"]["max_co"] = 0.4
+    s["far_field"]["checks"] = {"min_periods": 1, "accept": ["incident_height", "reflection", "mean_flux"]}
+    s["wall"][1]["motion"].update(sph_motion)
+    return s
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    import os
+    path = tmp_path_factory.mktemp("cache")
+    old = os.environ.get("OWC_CACHE_DIR")
+    os.environ["OWC_CACHE_DIR"] = str(path)
+    yield path
+    if old is None:
+        del os.environ["OWC_CACHE_DIR"]
+    else:
+        os.environ["OWC_CACHE_DIR"] = old
+
+
+@pytest.fixture(scope="module")
+def flux_run(cache, tmp_path_factory):
+    out = tmp_path_factory.mktemp("coupled_flux")
+    return out, json.loads(run_coupled(quick_scene(), out, progress=False).read_text())
+
+
+def check_physics(r: dict) -> None:
+    near = next(g for g in r["gauges"] if g["name"] == "eta_0.5L")
+    assert 0.75 < near["amplitude_ratio"] < 1.10, near
+    assert abs(near["phase_diff_deg"]) < 25, near
+    assert abs(r["paddle_mean_over_stroke"]) < 0.15, r["paddle_mean_over_stroke"]
+    assert r["mean_level_change_over_depth"] < 0.01, r["mean_level_change_over_depth"]
+
+
+@pytest.mark.slow
+def test_flux_piston_follows_the_far_field(flux_run):
+    out, r = flux_run
+    assert r["mode"] == "flux_piston" and not r["sph_cached"]
+    assert (out / "far_field" / "coupling.h5").is_file() and (out / "near_field" / "gauges.h5").is_file()
+    # The far field sampled the SPH gauges at the same distance from the coupling section, to the nearest
+    # cell centre (cells L/30 = 2 m long here).
+    for g in r["gauges"]:
+        assert abs(g["x_far_field"] - (r["x_c"] + g["x_sph"])) <= 1.0, g
+    check_physics(r)
+
+
+@pytest.mark.slow
+def test_second_run_does_no_work_and_sph_only_change_reruns_only_sph(flux_run, cache, tmp_path):
+    out, first = flux_run
+    far_runs = sorted(cache.glob("far_field-*"))
+    stamp = [(p / "run.json").stat().st_mtime for p in far_runs]
+    again = json.loads(run_coupled(quick_scene(), out, progress=False).read_text())
+    assert again["sph_cached"] and again["near_field"] == first["near_field"]
+    profile = json.loads(run_coupled(quick_scene(coupling_mode="profile"), tmp_path, progress=False).read_text())
+    assert sorted(cache.glob("far_field-*")) == far_runs  # the far field was not rerun
+    assert [(p / "run.json").stat().st_mtime for p in far_runs] == stamp
+    assert not profile["sph_cached"] and profile["near_field"] != first["near_field"]
+    assert profile["mode"] == "profile"
+    # The layered paddle runs and makes the wave, but does not meet the flux piston's tolerances yet: at this
+    # resolution it measured an amplitude ratio of 0.77, -13 degrees and a level rise of 1.7 % of the depth
+    # (its upper layers, wet only under crests, carry mass in). These bounds catch a broken profile mode.
+    near = profile["gauges"][0]
+    assert 0.6 < near["amplitude_ratio"] < 1.1 and abs(near["phase_diff_deg"]) < 30, near
+    assert profile["mean_level_change_over_depth"] < 0.03, profile["mean_level_change_over_depth"]
+
+
+def test_scene_errors_are_named_before_any_run():
+    s = quick_scene()
+    s["wall"][1]["motion"]["depth"] = 12.0
+    with pytest.raises(SceneError, match=r"wall\[1\]\.motion\.depth = 12\.0 differs from far_field\.wave\.depth = 10\.0"):
+        plan_coupled(s)
+    s = quick_scene(coupling_file="x.h5")
+    with pytest.raises(SceneError, match=r"motion\.coupling_file is set by the coupled workflow"):
+        plan_coupled(s)
+    s = copy.deepcopy(quick_scene())
+    del s["far_field"]
+    with pytest.raises(SceneError, match=r"needs a \[far_field\] table"):
+        plan_coupled(s)
+    s = quick_scene()
+    s["far_field"]["flume"]["gauges"] = {"eta_1L": 70.0}
+    with pytest.raises(SceneError, match=r"far_field\.flume\.gauges\.eta_1L clashes"):
+        plan_coupled(s)
+
+
+def test_sph_part_is_checked_before_the_far_field_runs(tmp_path):
+    s = quick_scene()
+    s["physics"]["viscosity"] = "molasses"
+    with pytest.raises(SceneError, match=r"physics\.viscosity: \"molasses\" is not valid"):
+        run_coupled(s, tmp_path, progress=False)
+    assert not (tmp_path / "far_field").exists()

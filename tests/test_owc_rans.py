@@ -1,0 +1,236 @@
+"""OWC chamber: one geometry for both models, the RANS case's build, and tiny real interFoam runs."""
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import subprocess
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile
+
+from foam_cases.owc_chamber import LEVEL_RATIO, ChamberCaseError, build_case, check_case
+from foam_cases.wave_flume import Numerics, wavelength
+from workflows.analysis import G, fit_harmonics
+from workflows.chamber import (STANDALONE_SCENE, ChamberGeometry, GeometryError, chamber_geometry, foam_case_config,
+                               sph_walls_and_gauges, standalone_scene, write_standalone_scene)
+from workflows.owc_rans import fit_free_decay, run_owc_rans
+
+RHO, H, T = 1000.0, 2.0, 7.0
+# Tiny and fast (about 2,200 cells, Euler at Co 0.5: a few seconds per run on one core); too coarse for
+# K or φ, fine for "it runs, the chamber moves, the physics is in the right place".
+TINY = dict(cells_per_height=5.0, cells_per_wavelength=30.0, numerics=Numerics("Euler", 0.9, 0.5, "laminar", 1))
+
+
+def geometry() -> ChamberGeometry:
+    return chamber_geometry(T, flume_wavelengths=1.25)
+
+
+# ---- one geometry, two models -------------------------------------------------------------------
+
+def test_both_models_get_the_same_walls_and_gauges():
+    g = geometry()
+    case = foam_case_config(g, H, T)
+    sph = sph_walls_and_gauges(g, dp=0.2)
+    walls = {w["name"]: w for w in sph["wall"]}
+    front = walls["front_wall"]
+    assert front["min"] == [case.x_front_outer, case.z_lip] and front["max"] == [case.x_front_inner, case.z_wall_top]
+    assert walls["back_wall"]["min"][0] == case.x_back
+    # canonical chamber of DESIGN.md §6
+    assert (case.x_front_inner - case.x_front_outer, case.x_back - case.x_front_inner) == pytest.approx((1.0, 10.0))
+    assert (case.depth - case.z_lip, case.z_wall_top - case.depth) == pytest.approx((5.0, 6.0))
+    elevation = {s["name"]: s["x"] for s in sph["gauge"] if s["kind"] == "elevation"}
+    assert elevation == case.gauges == g.gauges
+    assert {s["wall"] for s in sph["gauge"] if s["kind"] == "force"} == {"front_wall", "back_wall"}
+    # the RANS mesh's block lines are the same wall faces
+    mesh = case.mesh()
+    assert [c.origin for c in mesh.columns[1:]] == pytest.approx([case.x_front_outer, case.x_front_inner])
+    assert mesh.x.length == pytest.approx(case.x_back)
+    assert [r.origin for r in mesh.rows[1:]] == pytest.approx([case.z_lip, case.z_wall_top])
+
+
+def test_gauge_layout_follows_the_wavelength():
+    g, L = geometry(), wavelength(T, 10.0)
+    assert g.gauges["eta_in"] == pytest.approx(g.x_back - 5.0)
+    assert g.gauges["eta_out"] == pytest.approx(g.x_front_outer - 1.0)
+    r = [g.gauges[f"eta_r{i}"] for i in (1, 2, 3)]
+    assert np.diff(r) / L == pytest.approx([0.1, 0.15])
+    assert (g.x_front_outer - r[2]) / L == pytest.approx(0.5) and r[0] / L >= 0.5
+
+
+@pytest.mark.parametrize("change, match", [
+    (dict(draft=10.0), r"draft = 10\.0 m reaches the bed"),
+    (dict(wall_thickness=-1.0), r"wall_thickness = -1\.0 is not valid"),
+    (dict(x_back=10.5), r"x_back = 10\.5 m leaves no water in front of the chamber"),
+    (dict(gauges_extra={"eta_wall": 75.0}), r"gauges\.eta_wall = 75\.0 m is inside the front wall"),
+    (dict(gauges_extra={"eta_in": 70.0}), r"gauges\.eta_in = 70\.0 m is not inside the chamber"),
+    (dict(gauges_extra={"eta_r3": 80.0}), r"gauges\.eta_r3 = 80\.0 m is not seaward of the front wall"),
+    (dict(gauges_extra={"eta_r3": 90.0}), r"gauges\.eta_r3 = 90\.0 m is outside the water"),
+    (dict(gauges_drop="eta_out"), r"gauges: missing eta_out"),
+])
+def test_invalid_geometry_is_rejected_with_the_field_named(change, match):
+    g, change = geometry(), dict(change)  # the parameter's dict is shared between runs: do not pop from it
+    gauges = dict(g.gauges)
+    gauges.update(change.pop("gauges_extra", {}))
+    gauges.pop(change.pop("gauges_drop", None), None)
+    with pytest.raises(GeometryError, match=match):
+        dataclasses.replace(g, gauges=gauges, **change)
+
+
+def test_impossible_layouts_are_rejected():
+    with pytest.raises(GeometryError, match=r"flume_wavelengths = 1\.0 is too short"):
+        chamber_geometry(T, flume_wavelengths=1.0)
+    with pytest.raises(GeometryError, match=r"extra_gauges uses reserved names \['eta_in'\]"):
+        chamber_geometry(T, extra_gauges={"eta_in": 50.0})
+    with pytest.raises(GeometryError, match=r"resolution\.dp = 0\.5 m: the front wall \(1\.0 m thick\) needs at least 3"):
+        sph_walls_and_gauges(geometry(), dp=0.5)
+    with pytest.raises(GeometryError, match=r"sph_wavelengths = 0\.5: the piston must be at least 1"):
+        standalone_scene(geometry(), H, T, sph_wavelengths=0.5)
+
+
+def test_standalone_scene_is_the_generated_one_and_passes_sph_check(tmp_path, sph_bin):
+    scene = standalone_scene(chamber_geometry(T), H, T)
+    regenerated = write_standalone_scene(tmp_path / "owc.toml")
+    assert regenerated.read_text() == STANDALONE_SCENE.read_text(), "regenerate with `python -m workflows.chamber`"
+    paddle = next(w for w in scene["wall"] if w["name"] == "paddle")
+    assert chamber_geometry(T).x_front_outer - paddle["max"][0] >= wavelength(T, 10.0) - 1e-9
+    check = subprocess.run([str(sph_bin), "check", str(STANDALONE_SCENE)], capture_output=True, text=True)
+    assert check.returncode == 0, check.stderr
+
+
+# ---- the RANS case --------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("change, match", [
+    (dict(cells_per_height=2.0), r"cells_per_height = 2\.0 is not valid"),
+    (dict(mesh_level=-1), r"mesh_level = -1 is not valid"),
+    (dict(theory="Airy"), r"theory = 'Airy' is not valid"),
+    (dict(free_decay=3.0), r"free_decay = 3\.0 is not valid"),
+    (dict(sample_interval=0.5), r"sample_interval = 0\.5 is not valid: expected <= T/50"),
+    (dict(dx_near=2.0, cells_per_wavelength=20.0), r"dx_near = 2 m .* is coarser than wall_thickness"),
+    (dict(numerics=Numerics("Euler", 0.9, 0.5, "kEpsilon", 1)), r"numerics\.turbulence = 'kEpsilon' is not valid"),
+])
+def test_bad_case_values_are_named(change, match):
+    with pytest.raises(ChamberCaseError, match=match):
+        check_case(foam_case_config(geometry(), H, T, **change))
+
+
+def test_bad_input_stops_before_any_work(tmp_path, monkeypatch):
+    monkeypatch.setenv("OWC_CACHE_DIR", str(tmp_path / "cache"))
+    with pytest.raises(ChamberCaseError, match=r"unknown option cells_per_h; valid: "):
+        foam_case_config(geometry(), H, T, cells_per_h=5)
+    with pytest.raises(ChamberCaseError, match=r"height = 9\.0 m breaks"):
+        run_owc_rans(foam_case_config(geometry(), 9.0, T), progress=False)
+    assert not (tmp_path / "cache").exists()
+
+
+def test_mesh_levels_refine_every_cell_and_keep_still_water_on_a_face():
+    coarse, fine = (foam_case_config(geometry(), H, T, mesh_level=n).mesh() for n in (0, 1))
+    assert fine.cells / coarse.cells == pytest.approx(LEVEL_RATIO ** 2, rel=0.1)
+    for mesh in (coarse, fine):
+        assert np.min(np.abs(mesh.z.faces() - 10.0)) < 1e-9
+    band = lambda m: m.z.sizes()[m.z.cell_containing(10.0)]
+    assert band(coarse) / band(fine) == pytest.approx(LEVEL_RATIO)
+    # growth between neighbouring cells stays gradual across the block interfaces
+    for axis in (coarse.x, coarse.z):
+        sizes = axis.sizes()
+        assert np.max(np.maximum(sizes[1:] / sizes[:-1], sizes[:-1] / sizes[1:])) < 1.35
+
+
+def test_case_dictionaries(tmp_path):
+    case = foam_case_config(geometry(), H, T, free_decay=-0.55)
+    layout = build_case(case, tmp_path / "case")
+    read = lambda rel: ParsedParameterFile(str(tmp_path / "case" / rel))
+    assert read("constant/waveProperties")["inlet"]["waveModel"] == "shallowWaterAbsorption"
+    assert read("0/alpha.water")["boundaryField"]["inlet"]["type"] == "zeroGradient"
+    regions = read("system/setFieldsDict")["regions"]
+    assert len(regions) == 4 and regions[3]["fieldValues"][2] == 0  # the chamber's top emptied
+    assert layout.initial_displacement == pytest.approx(-0.6)  # to whole 0.2 m band cells
+    functions = read("system/controlDict")["functions"]
+    assert functions["frontWallForce"]["patches"] == ["frontWall"] and functions["backWallForce"]["patches"] == ["backWall"]
+    nz = len(layout.z_faces) - 1
+    assert len(functions["gauges"]["probeLocations"]) == nz * len(case.gauges)
+    waves = build_case(foam_case_config(geometry(), H, T), tmp_path / "waves")
+    inlet = ParsedParameterFile(str(tmp_path / "waves" / "constant" / "waveProperties"))["inlet"]
+    assert inlet["waveModel"] == "StokesII" and inlet["waveHeight"] == H and inlet["activeAbsorption"]
+    assert waves.cells == case.mesh().cells
+
+
+# ---- tiny real runs ------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    old = os.environ.get("OWC_CACHE_DIR")
+    os.environ["OWC_CACHE_DIR"] = str(tmp_path_factory.mktemp("owc_rans"))
+    yield Path(os.environ["OWC_CACHE_DIR"])
+    if old is None:
+        del os.environ["OWC_CACHE_DIR"]
+    else:
+        os.environ["OWC_CACHE_DIR"] = old
+
+
+@pytest.fixture(scope="module")
+def waves(cache):
+    return run_owc_rans(foam_case_config(geometry(), H, T, end_periods=5, ramp_periods=1, **TINY), progress=False)
+
+
+@pytest.mark.slow
+def test_wave_run_oscillates_the_chamber_at_the_wave_period(waves):
+    assert waves.t[-1] == pytest.approx(5 * T) and len(waves.t) == 250
+    for series in (waves.eta_in, waves.eta_out, waves.eta_reflection, waves.force_front, waves.force_back):
+        assert np.all(np.isfinite(series))
+    window = (2 * T, 5 * T)  # after the ramp and the front's travel to the chamber
+    inside = fit_harmonics(waves.t, waves.eta_in, T, window)
+    assert inside.amplitudes[0] > 0.1 * H / 2
+    force = fit_harmonics(waves.t, waves.force_front, T, window)
+    # first harmonic dominant and above a tenth of the linear pressure scale ρ g (H/2) d
+    assert force.amplitudes[0] > 3 * max(force.amplitudes[1:]) and force.amplitudes[0] > 0.1 * RHO * G * H / 2 * 5.0
+    # and the spectrum of the window (whole periods) peaks at 1/T: not only a fit at T finds something there
+    samples = waves.force_front[(waves.t >= window[0]) & (waves.t < window[1])]
+    spectrum = np.abs(np.fft.rfft(samples - samples.mean()))
+    assert np.argmax(spectrum) == round((window[1] - window[0]) / T)
+    assert (waves.run_dir / "series.h5").is_file() and waves.cells > 1000
+
+
+@pytest.mark.slow
+def test_repeat_is_served_from_the_cache(waves):
+    log = waves.run_dir / "case" / "log.interFoam"
+    stamp = log.stat().st_mtime_ns
+    again = run_owc_rans(foam_case_config(geometry(), H, T, end_periods=5, ramp_periods=1, **TINY), progress=False)
+    assert again.run_dir == waves.run_dir and log.stat().st_mtime_ns == stamp
+    assert np.array_equal(again.eta_in, waves.eta_in)
+
+
+@pytest.mark.slow
+def test_still_water_is_hydrostatic(cache):
+    still = run_owc_rans(foam_case_config(geometry(), H, T, free_decay=0.0, end_periods=0.3, **TINY), progress=False)
+    thrust = RHO * G * 10.0 ** 2 / 2.0  # 490.5 kN/m on the back wall
+    assert np.max(np.abs(still.force_back / thrust - 1.0)) < 0.03
+    assert np.max(np.abs(still.force_front)) < 0.01 * thrust   # the same water on both faces
+    assert max(np.max(np.abs(e)) for e in still.gauges.values()) < 0.003
+
+
+def natural_period_estimate(g: ChamberGeometry) -> float:
+    """Mass-spring (U-tube) estimate T_n = 2π √(l_eff/g): the inertia of the flow path from the chamber's
+    surface down to mid-gap, l = d + (h − d)/2, then through the gap under the wall, b·t/(h − d). It leaves
+    out the added mass of the sea outside, so the true period is longer."""
+    gap = g.depth - g.draft
+    length = g.draft + 0.5 * gap + g.chamber_length * g.wall_thickness / gap
+    return 2.0 * math.pi * math.sqrt(length / G)
+
+
+@pytest.mark.slow
+def test_free_decay_gives_the_natural_period(cache):
+    g = geometry()
+    decay = run_owc_rans(foam_case_config(g, H, T, free_decay=1.0, end_periods=2.5, **TINY), progress=False)
+    assert decay.eta_in[0] == pytest.approx(decay.initial_displacement, abs=0.05) and decay.initial_displacement > 0.5
+    # until the wave the column radiates has come back from the inlet (long-wave speed)
+    returned = 2.0 * g.x_front_outer / math.sqrt(G * g.depth)
+    fit = fit_free_decay(decay.t, decay.eta_in, until=returned, period_guess=T)
+    assert fit.residual_rms < 0.03 * fit.amplitude
+    estimate = natural_period_estimate(g)   # 6.18 s for the canonical chamber
+    # longer than the estimate (outer added mass), by less than 40 %; measured 7.8 s at 5 and 10 cells per H
+    assert 1.0 < fit.natural_period / estimate < 1.4
+    assert 0.05 < fit.damping_ratio < 0.6   # radiation damping into the absorbing sea

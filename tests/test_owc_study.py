@@ -1,0 +1,74 @@
+"""The chamber study end to end on a tiny case: far field -> coupled SPH near field, the RANS chamber, both
+analysed against the same incident wave, results.json and the report.
+
+Tiny on purpose (T = 5 s, SPH dp = 0.33 m: three particles across the front wall, H/dp = 6; RANS and far
+field 5 cells per H; one analysis period): it asserts the pipeline and physical sanity bounds, not the
+study's accuracy (`make validate` / `make study-*` at the study resolution do that). Bounds: 0.3 < K < 3
+(the RANS chamber on its default mesh measured K = 0.95 at T = 7 s); a model's harmonic and zero-crossing
+K agree within 25 %; every figure finite; the far field's incident height at the wall within 15 % of H.
+"""
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from workflows.owc_study import ChamberSpec, coupled_chamber_scene, run_case
+from workflows.studies import QUICK, Study, report, study_cases
+
+TINY = ChamberSpec(period=5.0, dp=0.33, rans_cells_per_height=5.0, far_field_dp=0.2, analysis_periods=1.0)
+
+
+@pytest.fixture(scope="module")
+def tiny_case(tmp_path_factory):
+    import os
+    cache = tmp_path_factory.mktemp("cache")
+    old = os.environ.get("OWC_CACHE_DIR")
+    os.environ["OWC_CACHE_DIR"] = str(cache)
+    out = tmp_path_factory.mktemp("owc")
+    yield out, run_case(TINY, out / "case", progress=False)
+    if old is None:
+        del os.environ["OWC_CACHE_DIR"]
+    else:
+        os.environ["OWC_CACHE_DIR"] = old
+
+
+def test_coupled_scene_puts_the_paddle_at_the_coupling_section():
+    s = coupled_chamber_scene(QUICK)
+    paddle = next(w for w in s["wall"] if w["name"] == "paddle")
+    assert paddle["motion"]["theory"] == "coupled"
+    assert s["far_field"]["flume"]["x_c"] == paddle["max"][0]
+    assert "incident_front" in s["far_field"]["flume"]["gauges"]
+    assert s["time"]["end"] > QUICK.window()[1]
+
+
+@pytest.mark.slow
+def test_tiny_chamber_runs_both_models_and_reports(tiny_case, tmp_path):
+    out, rows = tiny_case
+    assert [r["model"] for r in rows] == ["sph", "rans"]
+    for r in rows:
+        assert r["status"] == "ok"
+        for key in ("K", "K_zero_crossing", "phi_deg", "phi_out_in_deg", "reflection", "force_front_max_N_per_m"):
+            assert math.isfinite(r[key]), (r["model"], key, r[key])
+        assert 0.3 < r["K"] < 3.0, r
+        assert abs(r["K_zero_crossing"] / r["K"] - 1) < 0.25, r
+        # the incident wave the far field delivers at the wall is the one asked for (coarse mesh: 15 %)
+        assert abs(r["H_incident_far_field"] / TINY.height - 1) < 0.15, r
+    study = Study("resonance", "tiny", (TINY,), (("sph", "rans"),))
+    page = report(study, tmp_path, rows)
+    assert page.is_file() and (tmp_path / "report.md").is_file()
+    text = (tmp_path / "report.md").read_text()
+    assert "| sph |" in text and "| rans |" in text
+    assert (tmp_path / "timeseries.png").stat().st_size > 10_000
+
+
+def test_study_definitions_cover_the_paper():
+    assert [c.period for c in study_cases("resonance", quick=False).cases] == [float(T) for T in range(4, 13)]
+    assert [c.height for c in study_cases("rough", quick=False).cases] == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+    res = study_cases("resolution", quick=False)
+    assert len({c.dp for c, m in zip(res.cases, res.models) if m == ("sph",)}) >= 3
+    assert len({c.rans_mesh_level for c, m in zip(res.cases, res.models) if m == ("rans",)}) >= 2
+    with pytest.raises(ValueError, match="study 'tidal' is not valid"):
+        study_cases("tidal", quick=True)
+    json.dumps([c.__dict__ for c in res.cases])  # specs are plain data (results.json rows carry them)

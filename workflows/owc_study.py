@@ -1,0 +1,191 @@
+"""The chamber study: the coupled SPH near field and the full RANS chamber of one geometry, analysed the
+same way against the incident wave of the incident-only far field.
+
+One case (H, T, SPH dp, RANS mesh) runs three cached stages: the far field (which drives the SPH paddle
+and samples the incident wave at every chamber gauge and at the front wall's seaward face), the SPH near
+field (coupled, from one wavelength in front of the front wall), and the RANS chamber (inlet to back
+wall). Both models are built from one `workflows.chamber.ChamberGeometry` in the RANS frame (x from the
+inlet), so every gauge sits at the same x in all three runs.
+
+Metrics per model (DESIGN.md §5): K = H1(eta_in) / H1(incident at the front-wall face) from harmonic fits
+and, as a second figure, from zero-crossing heights; `phi_deg`, the lag of eta_in behind that incident
+wave; `phi_out_in_deg`, the lag of eta_in behind eta_out, flagged ill-conditioned where |eta_out| < 0.2
+of the incident amplitude (a node of the partial standing wave in front of the chamber); the incident
+height and reflection coefficient separated from the model's own three reflection gauges (a check:
+OPENFOAM_NOTES.md explains why it can differ in the RANS chamber run); wall force peaks.
+"""
+from __future__ import annotations
+
+import copy
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from .analysis import (fit_harmonics, phase_lag_from_fits, separate_mansard_funke, wavenumber,
+                       zero_crossing_heights)
+from .chamber import ChamberGeometry, chamber_geometry, foam_case_config, standalone_scene
+from .coupled import run_stages
+from .owc_rans import run_owc_rans
+
+__all__ = ["ChamberSpec", "ModelSeries", "chamber_metrics", "coupled_chamber_scene", "run_case"]
+
+ILL_CONDITIONED = 0.2   # |eta_out| / incident amplitude below which phi_out_in is not reported as valid
+FLUME_WAVELENGTHS = 2.0  # inlet to the front wall: the coupling section sits 1 L from the inlet
+SETTLE_PERIODS = 3.0     # after the incident wave reaches the wall, before the analysis window
+
+
+@dataclass(frozen=True)
+class ChamberSpec:
+    """One case of the study; every chamber dimension is a geometry parameter (DESIGN.md §6)."""
+    height: float = 2.0
+    period: float = 7.0
+    dp: float = 0.2                     # SPH particle size (m)
+    rans_cells_per_height: float = 10.0
+    rans_mesh_level: int = 0
+    analysis_periods: float = 4.0
+    mode: str = "flux_piston"           # SPH coupling mode
+    far_field_dp: float = 0.1           # the far field's mesh rule (10 cells per H)
+    geometry: dict[str, float] = field(default_factory=dict)  # chamber_geometry keywords
+
+    def chamber(self) -> ChamberGeometry:
+        return chamber_geometry(self.period, flume_wavelengths=FLUME_WAVELENGTHS, **self.geometry)
+
+    @property
+    def wavelength(self) -> float:
+        return 2 * np.pi / float(wavenumber(2 * np.pi / self.period, self.chamber().depth))
+
+    def window(self) -> tuple[float, float]:
+        """From the time the ramped incident wave has reached the front wall and the chamber settled."""
+        g = self.chamber()
+        omega = 2 * np.pi / self.period
+        k = float(wavenumber(omega, g.depth))
+        kh = k * g.depth
+        cg = 0.5 * (1 + 2 * kh / np.sinh(2 * kh)) * omega / k
+        t0 = 2 * self.period + g.x_front_outer / cg + SETTLE_PERIODS * self.period
+        return t0, t0 + self.analysis_periods * self.period
+
+    @property
+    def end_time(self) -> float:
+        return round(self.window()[1] + 0.5, 2)
+
+
+def coupled_chamber_scene(spec: ChamberSpec) -> dict:
+    """The coupled scene: the standalone SPH chamber with its paddle driven by the far field at the paddle's
+    x, and the far-field tables (incident-only flume, sampling the front wall's seaward face too)."""
+    g = spec.chamber()
+    scene = standalone_scene(g, spec.height, spec.period, dp=spec.dp)
+    scene["scene"].update(type="coupled", name=f"owc_coupled_H{spec.height:g}_T{spec.period:g}_dp{spec.dp:g}")
+    scene["time"]["end"] = spec.end_time
+    paddle = next(w for w in scene["wall"] if w["name"] == "paddle")
+    paddle["motion"] = {"type": "piston", "theory": "coupled", "coupling_mode": spec.mode, "depth": g.depth,
+                        "absorption": "long_wave", "drift_fraction": 0.05, "drift_periods": 1}
+    scene["far_field"] = {
+        "wave": {"depth": g.depth, "height": spec.height, "period": spec.period, "theory": "auto", "ramp_periods": 2.0},
+        "flume": {"x_c": paddle["max"][0], "gauges": {"incident_front": g.x_front_outer}},
+        "resolution": {"dp": spec.far_field_dp},
+        "numerics": {"time_scheme": "CrankNicolson"},
+        # a steep wave in a short run: a failed far-field check is reported, not fatal, in the study
+        "checks": {"min_periods": 1, "accept": ["reflection", "mean_flux"]},
+    }
+    return scene
+
+
+@dataclass(frozen=True)
+class ModelSeries:
+    """A model's chamber series on its own sample times (forces horizontal, N/m)."""
+    t: np.ndarray
+    eta_in: np.ndarray
+    eta_out: np.ndarray
+    eta_reflection: list[np.ndarray]
+    x_reflection: list[float]
+    force_front: np.ndarray
+    force_back: np.ndarray
+
+
+def _sph_series(gauges_h5: Path, g: ChamberGeometry) -> ModelSeries:
+    with h5py.File(gauges_h5, "r") as f:
+        def series(name: str) -> np.ndarray:
+            return f[name]["value"][()]
+        return ModelSeries(t=f["eta_in"]["t"][()], eta_in=series("eta_in"), eta_out=series("eta_out"),
+                           eta_reflection=[series(f"eta_r{i}") for i in (1, 2, 3)],
+                           x_reflection=[g.gauges[f"eta_r{i}"] for i in (1, 2, 3)],
+                           force_front=series("force_front_wall"), force_back=series("force_back_wall"))
+
+
+def _finite(t: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    ok = np.isfinite(eta)
+    return t[ok], eta[ok]
+
+
+def chamber_metrics(s: ModelSeries, incident_t: np.ndarray, incident_eta: np.ndarray, period: float,
+                    depth: float, window: tuple[float, float]) -> dict[str, Any]:
+    inc = fit_harmonics(incident_t, incident_eta, period, window=window)
+    inside = fit_harmonics(*_finite(s.t, s.eta_in), period, window=inc.window)
+    out = fit_harmonics(*_finite(s.t, s.eta_out), period, window=inc.window)
+    zc_in = zero_crossing_heights(*_finite(s.t, s.eta_in), period, window=inc.window)
+    zc_inc = zero_crossing_heights(incident_t, incident_eta, period, window=inc.window)
+    sep = separate_mansard_funke(s.t, [np.nan_to_num(e) for e in s.eta_reflection], s.x_reflection, depth,
+                                 period, window=inc.window)
+    a_inc = float(inc.amplitudes[0])
+    sel = (s.t >= inc.window[0]) & (s.t <= inc.window[1])
+    peaks = {f"{name}_{kind}": float(fn(f[sel])) for name, f in (("force_front", s.force_front), ("force_back", s.force_back))
+             for kind, fn in (("max", np.nanmax), ("min", np.nanmin))}
+    return {
+        "K": inside.height / inc.height,
+        "K_zero_crossing": zc_in.H_mean / zc_inc.H_mean,
+        "phi_deg": phase_lag_from_fits(inc, inside),
+        "phi_out_in_deg": phase_lag_from_fits(out, inside),
+        "phi_out_in_well_conditioned": bool(out.amplitudes[0] >= ILL_CONDITIONED * a_inc),
+        "eta_out_over_incident": float(out.amplitudes[0] / a_inc),
+        "H_incident_far_field": inc.height,
+        "H_incident_separated": sep.H_incident,
+        "K_separated": inside.height / sep.H_incident,
+        "reflection": sep.Kr,
+        "mean_eta_in": float(inside.mean),
+        "window": list(inc.window),
+        **{f"{k}_N_per_m": v for k, v in peaks.items()},
+    }
+
+
+def _incident(coupling: Path) -> tuple[np.ndarray, np.ndarray]:
+    with h5py.File(coupling, "r") as f:
+        return f["t"][()], f["gauges"]["incident_front"]["eta"][()]
+
+
+def run_case(spec: ChamberSpec, out_dir: Path, progress: bool = True, threads: int | None = None,
+             models: tuple[str, ...] = ("sph", "rans")) -> list[dict[str, Any]]:
+    """Run one case (each stage from its cache when unchanged); one results row per model."""
+    g = spec.chamber()
+    window = spec.window()
+    rows: list[dict[str, Any]] = []
+    base = {"T": spec.period, "H": spec.height}
+    t0 = time.perf_counter()
+    stages = run_stages(coupled_chamber_scene(spec), out_dir / "coupled", progress, threads)
+    t_inc, eta_inc = _incident(stages.coupling)
+    if "sph" in models:
+        s = _sph_series(stages.sph_dir / "gauges.h5", g)
+        rows.append({"model": "sph", **base, "dp": spec.dp, "mode": spec.mode, "status": "ok",
+                     "particles": stages.sph_summary["particles"], "wall_time_s": stages.sph_summary["wall_time_s"],
+                     "run_dir": str(stages.sph_dir),
+                     **chamber_metrics(s, t_inc, eta_inc, spec.period, g.depth, window)})
+    if "rans" in models:
+        case = foam_case_config(g, spec.height, spec.period, cells_per_height=spec.rans_cells_per_height,
+                                mesh_level=spec.rans_mesh_level, end_periods=spec.end_time / spec.period)
+        r = run_owc_rans(case, progress=progress)
+        s = ModelSeries(t=r.t, eta_in=r.eta_in, eta_out=r.eta_out, eta_reflection=list(r.eta_reflection),
+                        x_reflection=list(r.x_reflection), force_front=r.force_front, force_back=r.force_back)
+        rows.append({"model": "rans", **base, "cells": r.cells, "mesh_level": spec.rans_mesh_level,
+                     "cells_per_height": spec.rans_cells_per_height, "status": "ok", "wall_time_s": r.wall_time_s,
+                     "run_dir": str(r.run_dir), **chamber_metrics(s, t_inc, eta_inc, spec.period, g.depth, window)})
+    for row in rows:
+        row["spec"] = asdict(spec)
+        row["case_wall_s"] = time.perf_counter() - t0
+    return rows
+
+
+def spec_with(spec: ChamberSpec, **changes: Any) -> ChamberSpec:
+    return ChamberSpec(**{**asdict(spec), **copy.deepcopy(changes)})

@@ -1,0 +1,191 @@
+"""The paper's three studies (Didier et al. 2016) as sweeps of chamber cases, SPH against RANS:
+
+- resonance: H = 2 m, T = 4, 5, ..., 12 s: K(T) and phi(T);
+- resolution: T = 7 s, three or more SPH particle sizes and two RANS meshes: K, phi and wall time;
+- rough: T = 9 s, H = 1 ... 6 m: K, front- and back-wall force peaks, snapshots of the breaking.
+
+Each writes `results.json` ({"cases": [row, ...]}, a row per model and case, see owc_study.run_case) and a
+report (HTML + Markdown, PNG plots, the settings) into its folder. Cases run on a local process pool
+(`jobs` at a time); under `mpirun -np N python -m workflows sweep ...` the ranks share them (mpi4py);
+`--slurm` writes a job-array script instead of running. A sweep that is interrupted resumes: finished
+cases are read back from results.json (and every stage is cached anyway).
+"""
+from __future__ import annotations
+
+import json
+import os
+import traceback
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from . import REPO_ROOT
+from .coupled import write_json
+from .owc_study import ChamberSpec, run_case, spec_with
+from .report import plot_convergence, plot_cost_error, plot_snapshot, plot_sweep, plot_timeseries, write_report
+
+__all__ = ["STUDIES", "Study", "run_study", "slurm_script", "study_cases"]
+
+# Study resolution: H/dp = 10 for the SPH (as the paper's finest), 10 cells per H for the RANS.
+FULL = ChamberSpec(dp=0.2, rans_cells_per_height=10.0, far_field_dp=0.1, analysis_periods=4.0)
+# Quick: minutes per case on 2 cores; the physics is coarse (H/dp = 4 in the SPH, 5 cells per H).
+QUICK = ChamberSpec(dp=0.25, rans_cells_per_height=5.0, far_field_dp=0.2, analysis_periods=3.0)
+
+
+@dataclass(frozen=True)
+class Study:
+    name: str
+    title: str
+    cases: tuple[ChamberSpec, ...]
+    models: tuple[tuple[str, ...], ...]   # per case: which models run (a resolution study varies them apart)
+
+
+def study_cases(name: str, quick: bool) -> Study:
+    base = QUICK if quick else FULL
+    if name == "resonance":
+        periods = (5.0, 7.0, 9.0) if quick else tuple(float(T) for T in range(4, 13))
+        cases = tuple(spec_with(base, period=T) for T in periods)
+        return Study(name, "Resonance: K(T) and phi(T), H = 2 m", cases, (("sph", "rans"),) * len(cases))
+    if name == "resolution":
+        sph = (0.33, 0.25) if quick else (0.33, 0.25, 0.2, 0.15)
+        rans = ((5.0, 0), (5.0, 1)) if quick else ((10.0, 0), (10.0, 1))
+        cases = tuple(spec_with(base, dp=dp) for dp in sph) + tuple(
+            spec_with(base, rans_cells_per_height=c, rans_mesh_level=lvl) for c, lvl in rans)
+        models = (("sph",),) * len(sph) + (("rans",),) * len(rans)
+        return Study(name, "Resolution: T = 7 s, H = 2 m", cases, models)
+    if name == "rough":
+        heights = (1.0, 4.0) if quick else (1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
+        cases = tuple(spec_with(base, period=9.0, height=H) for H in heights)
+        return Study(name, "Rough seas: T = 9 s, H = 1 ... 6 m", cases, (("sph", "rans"),) * len(cases))
+    raise ValueError(f"study {name!r} is not valid; valid: {', '.join(STUDIES)}")
+
+
+STUDIES = ("resonance", "resolution", "rough")
+
+
+def _case_dir(out: Path, spec: ChamberSpec) -> Path:
+    return out / "cases" / f"H{spec.height:g}_T{spec.period:g}_dp{spec.dp:g}_c{spec.rans_cells_per_height:g}_l{spec.rans_mesh_level}"
+
+
+def _run_one(args: tuple[ChamberSpec, tuple[str, ...], Path, int | None]) -> list[dict[str, Any]]:
+    spec, models, out, threads = args
+    try:
+        return run_case(spec, _case_dir(out, spec), progress=False, threads=threads, models=models)
+    except Exception as exc:  # a failed case is a row with its reason; the sweep carries on
+        return [{"model": m, "T": spec.period, "H": spec.height, "dp": spec.dp, "status": f"failed: {exc}",
+                 "traceback": traceback.format_exc(limit=3), "spec": asdict(spec)} for m in models]
+
+
+def _key(row: dict) -> str:
+    return json.dumps([row["model"], row["spec"]], sort_keys=True)
+
+
+def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None,
+              threads: int | None = None) -> Path:
+    """Run (or resume) a study into `out`; returns the report's HTML path."""
+    study = study_cases(name, quick)
+    out.mkdir(parents=True, exist_ok=True)
+    results = out / "results.json"
+    done = {_key(r): r for r in json.loads(results.read_text())["cases"]} if results.is_file() else {}
+    todo = [(spec, models, out, threads) for spec, models in zip(study.cases, study.models)
+            if not all(done.get(_key({"model": m, "spec": asdict(spec)}), {}).get("status") == "ok" for m in models)]
+    rows = dict(done)
+
+    def keep(new: list[dict]) -> None:
+        for r in new:
+            rows[_key(r)] = r
+        write_json(results, {"study": name, "quick": quick, "cases": list(rows.values())})
+
+    comm = _mpi_world()
+    if comm is not None and comm.Get_size() > 1:
+        mine = [_run_one(a) for a in todo[comm.Get_rank()::comm.Get_size()]]
+        gathered = comm.gather([r for rows_ in mine for r in rows_], root=0)
+        if comm.Get_rank() != 0:
+            return out / "index.html"
+        for part in gathered:
+            keep(part)
+    else:
+        workers = jobs or max(1, (os.cpu_count() or 1) // (threads or os.cpu_count() or 1))
+        if workers == 1 or len(todo) <= 1:
+            for a in todo:
+                keep(_run_one(a))
+        else:
+            with ProcessPoolExecutor(workers) as pool:
+                for new in pool.map(_run_one, todo):
+                    keep(new)
+    return report(study, out, list(rows.values()))
+
+
+def _mpi_world():
+    """MPI.COMM_WORLD when launched under mpirun with mpi4py available, else None."""
+    if not any(k in os.environ for k in ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK")):
+        return None
+    from mpi4py import MPI
+    return MPI.COMM_WORLD
+
+
+def report(study: Study, out: Path, rows: list[dict]) -> Path:
+    ok = [r for r in rows if r.get("status") == "ok"]
+    plots: list[tuple[str, Path]] = []
+    if study.name == "resonance" and ok:
+        plots.append(("K and phi_deg against T, SPH and RANS", plot_sweep(ok, "T", ["K", "phi_deg"], out / "sweep.png", "T (s)")))
+    if study.name == "rough" and ok:
+        plots.append(("K and wall force peaks against H", plot_sweep(
+            ok, "H", ["K", "force_front_max_N_per_m", "force_back_max_N_per_m"], out / "sweep.png", "H (m)")))
+    if study.name == "resolution" and ok:
+        plots.append(("K and phi against resolution", plot_convergence(ok, out / "convergence.png")))
+        ref = {m: min((r for r in ok if r["model"] == m), key=lambda r: r.get("dp", 0) or -r.get("cells", 0))["K"]
+               for m in ("sph", "rans") if any(r["model"] == m for r in ok)}
+        if len(ref) == 2:
+            plots.append(("run time against |K - K_finest|", plot_cost_error(ok, out / "cost_error.png", ref)))
+    # Time series and a snapshot for the first case that ran both models.
+    sph = next((r for r in ok if r["model"] == "sph"), None)
+    rans = next((r for r in ok if r["model"] == "rans" and sph and r["T"] == sph["T"] and r["H"] == sph["H"]), None)
+    if sph and rans:
+        coupling = Path(sph["run_dir"]) / "coupling.h5"
+        plots.append((f"time series at T = {sph['T']:g} s, H = {sph['H']:g} m (analysis window shaded)",
+                      plot_timeseries(Path(sph["run_dir"]) / "gauges.h5", Path(rans["run_dir"]) / "series.h5",
+                                      coupling, sph["window"], out / "timeseries.png")))
+    if sph:
+        snap = plot_snapshot(Path(sph["run_dir"]) / "particles", out / "snapshot.png")
+        if snap:
+            plots.append(("SPH particles coloured by pressure (last snapshot)", snap))
+    failed = [r for r in rows if r.get("status") != "ok"]
+    summary = [f"{len(ok)} model runs finished, {len(failed)} failed; results.json beside this page.",
+               "K = H1(eta_in)/H1(incident at the front-wall face, incident-only far field); phi_deg: lag of eta_in "
+               "behind that incident wave; phi_out_in_deg: lag of eta_in behind eta_out (ill-conditioned where "
+               "|eta_out| < 0.2 of the incident amplitude)."]
+    settings = {"study": study.name, "cases": [asdict(c) for c in study.cases],
+                "command": f"python -m workflows sweep {study.name}", "repository": str(REPO_ROOT)}
+    return write_report(out, study.title, summary, rows, settings, plots)
+
+
+def slurm_script(name: str, out: Path, quick: bool, threads: int = 2) -> Path:
+    """A SLURM job array: one task per case (each task resumes the shared results.json), then a report."""
+    study = study_cases(name, quick)
+    q = " --quick" if quick else ""
+    text = f"""#!/bin/bash
+#SBATCH --job-name=owc-{name}
+#SBATCH --array=0-{len(study.cases) - 1}
+#SBATCH --cpus-per-task={threads}
+#SBATCH --output={out}/slurm-%A_%a.log
+# One chamber case per array task; rerun the same script to resume, then
+#   python -m workflows sweep {name}{q} --out {out}
+# to collect the cases into results.json and the report (finished stages come from the cache).
+cd {REPO_ROOT}
+export OMP_NUM_THREADS={threads}
+.venv/bin/python -m workflows sweep {name}{q} --out {out} --case $SLURM_ARRAY_TASK_ID --threads {threads}
+"""
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"{name}.sbatch"
+    path.write_text(text)
+    return path
+
+
+def run_single(name: str, out: Path, quick: bool, index: int, threads: int | None) -> list[dict]:
+    """One case of a study (a SLURM array task): its stages land in the shared cache."""
+    study = study_cases(name, quick)
+    if not 0 <= index < len(study.cases):
+        raise ValueError(f"--case {index}: the {name} study has cases 0 to {len(study.cases) - 1}")
+    return _run_one((study.cases[index], study.models[index], out, threads))

@@ -1,0 +1,55 @@
+"""Coupled empty flume at other periods: scenes/coupled_flume.toml (T = 7 s) rescaled to the wavelength
+of period T, so that the SPH domain stays two wavelengths long with its damping zone and gauges at the same
+fractions of L (damping strength scaled with 1/T), and the run long enough for the 1 L gauge to see four settled periods."""
+from __future__ import annotations
+
+import copy
+import numpy as np
+
+from .. import REPO_ROOT, scene_file
+from ..analysis import wavenumber
+
+SCENE = REPO_ROOT / "scenes" / "coupled_flume.toml"
+BASE_PERIOD = 7.0
+
+
+def _group_velocity(period: float, depth: float) -> tuple[float, float]:
+    omega = 2 * np.pi / period
+    k = float(wavenumber(omega, depth))
+    kh = k * depth
+    return 2 * np.pi / k, 0.5 * (1 + 2 * kh / np.sinh(2 * kh)) * omega / k
+
+
+def scene_for(period: float, mode: str = "flux_piston", transfer_correction: bool = True,
+              dp: float | None = None, settled_periods: float = 4.0) -> dict:
+    base = scene_file.load(SCENE)
+    depth = float(base["far_field"]["wave"]["depth"])
+    L0, _ = _group_velocity(BASE_PERIOD, depth)
+    L, cg = _group_velocity(period, depth)
+    s = copy.deepcopy(base)
+    f = L / L0
+
+    def scaled_x(pt: list[float]) -> list[float]:
+        return [pt[0] * f if pt[0] > 0 else pt[0], pt[1]]
+
+    s["domain"]["max"] = scaled_x(s["domain"]["max"])
+    for table in s["fluid"] + [w for w in s["wall"] if w.get("shape") == "tank"]:
+        table["max"] = scaled_x(table["max"])
+    for zone in s["damping"]:
+        zone["x_start"] *= f
+        zone["x_end"] *= f
+        zone["strength"] *= BASE_PERIOD / period  # about 10/T
+    for g in s["gauge"]:
+        g["x"] *= f
+    s["far_field"]["wave"]["period"] = period
+    motion = s["wall"][1]["motion"]
+    motion.update(coupling_mode=mode, transfer_correction=transfer_correction)
+    if dp is not None:
+        s["resolution"]["dp"] = dp
+    ramp = float(s["far_field"]["wave"]["ramp_periods"]) * period
+    x_far = L + max(g["x"] for g in s["gauge"])  # x_c is one wavelength from the far field's inlet
+    s["time"]["end"] = round(ramp + x_far / cg + (1 + settled_periods) * period, 1)
+    s["output"]["gauge_interval"] = period / 100
+    s["scene"]["name"] = f"coupled_flume_T{period:g}_{mode}{'' if transfer_correction else '_no_transfer'}"
+    return s
+
