@@ -13,6 +13,14 @@ option(SPH_NATIVE "Tune for this machine's CPU (-march=native)" ON)
 option(SPH_WITH_TESTS "Build the GoogleTest unit tests" ON)
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+# MPI (slab decomposition over ranks) when an MPI installation is found; -DSPH_WITH_MPI=OFF builds the
+# plain solver. All MPI calls live in src/sph/parallel/communicator.cpp.
+find_package(MPI COMPONENTS CXX QUIET)
+option(SPH_WITH_MPI "Build with MPI (mpirun -np N sph run ...)" ${MPI_CXX_FOUND})
+if(SPH_WITH_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "SPH_WITH_MPI=ON but no MPI was found (apt-get install libopenmpi-dev)")
+endif()
+message(STATUS "sph: MPI ${SPH_WITH_MPI}")
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
@@ -38,6 +46,8 @@ add_library(sph_core
   src/sph/sim/state.cpp
   src/sph/sim/simulation.cpp
   src/sph/integrators/integrator.cpp
+  src/sph/parallel/communicator.cpp
+  src/sph/parallel/slab_decomposition.cpp
 )
 target_include_directories(sph_core PUBLIC src)
 target_compile_options(sph_core PRIVATE -Wall -Wextra $<$<CONFIG:Release>:-O3 ${SPH_FAST_FLAGS}>)
@@ -45,6 +55,10 @@ target_link_libraries(sph_core PUBLIC OpenMP::OpenMP_CXX PkgConfig::TOMLPP nlohm
                                       ${HDF5_C_LIBRARIES})
 target_include_directories(sph_core PUBLIC ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(sph_core PUBLIC SPH_VERSION="${PROJECT_VERSION}")
+if(SPH_WITH_MPI)
+  target_link_libraries(sph_core PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(sph_core PRIVATE SPH_WITH_MPI)
+endif()
 
 add_executable(sph app/main.cpp)
 target_link_libraries(sph PRIVATE sph_core)

@@ -1,6 +1,8 @@
 // sph: command-line front end of the SPH solver.
 //   sph run SCENE.toml --out DIR [--set section.key=value ...] [--threads N] [--restart] [--max-steps N]
 //   sph check SCENE.toml [--set ...]     validate a scene and print what it would build
+// Under MPI: mpirun -np N sph run ... splits the domain into N x-slabs (one rank each). Built with MPI it
+// still runs without mpirun, as one rank.
 #include <unistd.h>
 
 #include <cstdio>
@@ -12,6 +14,7 @@
 
 #include "sph/boundaries/geometry.hpp"
 #include "sph/io/hdf5_file.hpp"
+#include "sph/parallel/communicator.hpp"
 #include "sph/scene/scene.hpp"
 #include "sph/sim/simulation.hpp"
 
@@ -19,10 +22,12 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: sph run SCENE.toml --out DIR [--set section.key=value ...] [--threads N] [--restart] [--max-steps N] [--no-progress]\n"
+    "                                     [--rebalance-every STEPS]   (MPI: re-cut slabs, default 100, 0 = never)\n"
     "       sph check SCENE.toml [--set section.key=value ...]\n"
     "       sph --version\n";
 
 int usage_error(const std::string& msg) {
+  if (!sph::Communicator::world().root()) return 1;
   std::fprintf(stderr, "sph: %s\n%s", msg.c_str(), kUsage);
   return 1;
 }
@@ -35,7 +40,17 @@ bool progress_wanted() {
 
 }  // namespace
 
+int run_main(int argc, char** argv);
+
 int main(int argc, char** argv) {
+  sph::Communicator::init(&argc, &argv);
+  const int code = run_main(argc, argv);
+  sph::Communicator::finalize();
+  return code;
+}
+
+int run_main(int argc, char** argv) {
+  sph::Communicator& comm = sph::Communicator::world();
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) return usage_error("no command");
   if (args[0] == "--version") { std::printf("sph %s\n", SPH_VERSION); return 0; }
@@ -60,6 +75,7 @@ int main(int argc, char** argv) {
       else if (a == "--set") overrides.push_back(value("--set"));
       else if (a == "--threads") opt.threads = std::stoi(value("--threads"));
       else if (a == "--max-steps") opt.max_steps = std::stol(value("--max-steps"));
+      else if (a == "--rebalance-every") opt.rebalance_every = std::stol(value("--rebalance-every"));
       else if (a == "--restart") opt.restart = true;
       else if (a == "--no-progress") opt.progress = false;
       else return usage_error("unknown option '" + a + "'");
@@ -70,29 +86,37 @@ int main(int argc, char** argv) {
     }
   }
   if (opt.threads < 0) return usage_error("--threads must be >= 0");
+  if (opt.rebalance_every < 0) return usage_error("--rebalance-every must be >= 0");
+  // Scene errors are found alike on every rank, which all stop; rank 0 says why. Any other failure may be
+  // one rank's alone, and the others would wait for it in a collective: it stops every rank.
+  const auto fail = [&](const char* what, const char* msg, int code) {
+    if (comm.size() == 1) { std::fprintf(stderr, "sph: %s%s\n", what, msg); return code; }
+    std::fprintf(stderr, "sph: rank %d: %s%s\n", comm.rank(), what, msg);
+    std::fflush(stderr);
+    sph::Communicator::abort(code);
+  };
 
   try {
     sph::Scene scene = sph::load_scene(scene_path, overrides);
-    if (command == "check") {
+    if (command == "check" && comm.root()) {
       const sph::BuiltParticles built = sph::build_particles(scene);
       std::printf("%s: ok: %zu fluid + %zu boundary particles, dp = %g m, h = %g m, c0 = %g m/s\n", scene_path.c_str(),
                   built.n_fluid, built.n_boundary, scene.dp, static_cast<double>(scene.physics.h),
                   static_cast<double>(scene.physics.eos.c0));
       return 0;
     }
+    if (command == "check") return 0;
     if (!have_out) return usage_error("run needs --out DIR");
     sph::Simulation sim(std::move(scene), opt);
     const int code = sim.run();
-    if (code == 3) std::fprintf(stderr, "sph: %s\n", sim.stats().status.c_str());
+    if (code == 3 && comm.root()) std::fprintf(stderr, "sph: %s\n", sim.stats().status.c_str());
     return code;
   } catch (const sph::SceneError& e) {
-    std::fprintf(stderr, "sph: scene error: %s\n", e.what());
+    if (comm.root()) std::fprintf(stderr, "sph: scene error: %s\n", e.what());
     return 2;
   } catch (const sph::IoError& e) {
-    std::fprintf(stderr, "sph: i/o error: %s\n", e.what());
-    return 5;
+    return fail("i/o error: ", e.what(), 5);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "sph: error: %s\n", e.what());
-    return 6;
+    return fail("error: ", e.what(), 6);
   }
 }

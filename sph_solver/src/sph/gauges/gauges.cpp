@@ -41,48 +41,80 @@ double Gauges::surface_level(const State& s, double x) {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+double Gauges::surface_level_global(const State& s, double x) {
+  if (!s.slabs) return surface_level(s, x);
+  return s.slabs->comm().sum(s.slabs->owns_x(x) ? surface_level(s, x) : 0.0);
+}
+
 void Gauges::sample(const State& s) {
-  for (auto& g : series_) {
-    double v = NAN, vz = NAN;
-    switch (g.spec.kind) {
+  // Two values per gauge (value, value_z or the paddle's gauge elevation), each computed where the data is
+  // and zero elsewhere, then summed over ranks in one reduction; the surge front is a maximum.
+  const auto here = [&](double x) { return !s.slabs || s.slabs->owns_x(x); };
+  std::vector<double> v(2 * series_.size(), 0.0);
+  double front = -std::numeric_limits<double>::infinity();
+  bool any_front = false;
+  for (std::size_t k = 0; k < series_.size(); ++k) {
+    const GaugeSpec& g = series_[k].spec;
+    switch (g.kind) {
       case GaugeSpec::Kind::Pressure:
-        v = sample_point(s.physics, s.grid, s.p, g.spec.position.x, g.spec.position.z).pressure;
+        if (here(g.position.x)) v[2 * k] = sample_point(s.physics, s.grid, s.p, g.position.x, g.position.z).pressure;
         break;
-      case GaugeSpec::Kind::Velocity: {
-        const PointSample ps = sample_point(s.physics, s.grid, s.p, g.spec.position.x, g.spec.position.z);
-        v = ps.vx;
-        vz = ps.vz;
+      case GaugeSpec::Kind::Velocity:
+        if (here(g.position.x)) {
+          const PointSample ps = sample_point(s.physics, s.grid, s.p, g.position.x, g.position.z);
+          v[2 * k] = ps.vx;
+          v[2 * k + 1] = ps.vz;
+        }
         break;
-      }
-      case GaugeSpec::Kind::Elevation: v = surface_level(s, g.spec.position.x) - g.spec.still_water_level; break;
+      case GaugeSpec::Kind::Elevation:
+        if (here(g.position.x)) v[2 * k] = surface_level(s, g.position.x) - g.still_water_level;
+        break;
       case GaugeSpec::Kind::Force: {
-        const Vec2 f = wall_force(s.physics, s.grid, s.p, g.spec.wall, g.spec.seg_min.x, g.spec.seg_min.z,
-                                  g.spec.seg_max.x, g.spec.seg_max.z);
-        v = f.x;
-        vz = f.z;
+        // Ghost particles carry no wall number, so each rank sums over the wall particles it owns.
+        const Vec2 f = wall_force(s.physics, s.grid, s.p, g.wall, g.seg_min.x, g.seg_min.z, g.seg_max.x, g.seg_max.z);
+        v[2 * k] = f.x;
+        v[2 * k + 1] = f.z;
         break;
       }
       case GaugeSpec::Kind::Paddle: {
+        const Body& b = s.bodies[g.wall];
+        const double xg = b.face_x + b.disp + b.piston->spec().gauge_distance;
+        if (here(xg)) v[2 * k + 1] = surface_level(s, xg) - b.gauge_zero;
+        break;
+      }
+      case GaugeSpec::Kind::SurgeFront:
+        any_front = true;
+        for (std::size_t i = s.owned_begin(); i < s.owned_end(); ++i)
+          if (s.p.kind[i] == Kind::Fluid) front = std::max(front, s.p.x[i]);
+        break;
+    }
+  }
+  if (s.slabs) {
+    s.slabs->comm().sum(v.data(), static_cast<int>(v.size()));
+    if (any_front) front = s.slabs->comm().max(front);
+  }
+  for (std::size_t k = 0; k < series_.size(); ++k) {
+    GaugeSeries& g = series_[k];
+    double value = v[2 * k];
+    const double vz = v[2 * k + 1];
+    switch (g.spec.kind) {
+      case GaugeSpec::Kind::Paddle: {
         const Body& b = s.bodies[g.spec.wall];
         const auto st = b.piston->state();
-        v = b.disp;
+        value = b.disp;
         g.velocity.push_back(st.u);
         g.correction.push_back(st.correction);
         g.drift.push_back(st.drift);
-        const PistonSpec& ps = b.piston->spec();
-        g.eta_gauge.push_back(surface_level(s, b.face_x + b.disp + ps.gauge_distance) - b.gauge_zero);
+        g.eta_gauge.push_back(vz);
         break;
       }
-      case GaugeSpec::Kind::SurgeFront: {
-        double front = -std::numeric_limits<double>::infinity();
-        for (std::size_t i = 0; i < s.p.size(); ++i)
-          if (s.p.kind[i] == Kind::Fluid) front = std::max(front, s.p.x[i]);
-        v = front + 0.5 * s.scene->dp - g.spec.origin;  // the fluid edge is half a particle beyond the centre
+      case GaugeSpec::Kind::SurgeFront:
+        value = front + 0.5 * s.scene->dp - g.spec.origin;  // the fluid edge is half a particle beyond the centre
         break;
-      }
+      default: break;
     }
     g.t.push_back(s.t);
-    g.value.push_back(v);
+    g.value.push_back(value);
     if (g.spec.kind == GaugeSpec::Kind::Velocity || g.spec.kind == GaugeSpec::Kind::Force) g.value_z.push_back(vz);
   }
 }

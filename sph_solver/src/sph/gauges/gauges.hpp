@@ -21,6 +21,8 @@ class Gauges {
   // The scene's gauges, plus a paddle log for every wave-maker body.
   Gauges() = default;
   Gauges(const Scene& scene, const std::vector<Body>& bodies);
+  // Every rank of a split run calls it and ends with the same samples: point gauges are computed on the
+  // rank owning their x, wall forces are sums of per-rank parts, the surge front a maximum.
   void sample(const State& s);
   std::vector<GaugeSeries>& series() { return series_; }
   const std::vector<GaugeSeries>& series() const { return series_; }
@@ -29,6 +31,9 @@ class Gauges {
   // Free-surface z along the vertical line at x: the highest level where the fluid's kernel-volume sum
   // reaches 0.5 (half-supported, the free surface), linearly interpolated; NaN if no fluid there.
   static double surface_level(const State& s, double x);
+  // The same on every rank of a split run: computed by the rank owning x (its halo covers the kernel
+  // support) and shared. Every rank must call it.
+  static double surface_level_global(const State& s, double x);
 
  private:
   std::vector<GaugeSeries> series_;

@@ -9,7 +9,7 @@ namespace sph {
 
 void commit_file(const fs::path& tmp, const fs::path& final_path) { fs::rename(tmp, final_path); }
 
-SnapshotWriter::SnapshotWriter(fs::path out_dir) : dir_(std::move(out_dir)) {}
+SnapshotWriter::SnapshotWriter(fs::path out_dir, bool writes_files) : dir_(std::move(out_dir)), files_(writes_files) {}
 
 void SnapshotWriter::restore(const std::vector<double>& times, const std::vector<std::size_t>& sizes) {
   times_ = times;
@@ -22,25 +22,32 @@ void SnapshotWriter::restore(const std::vector<double>& times, const std::vector
   }
 }
 
-void SnapshotWriter::write(const State& s) {
-  const fs::path pdir = dir_ / "particles";
-  fs::create_directories(pdir);
+void SnapshotWriter::write(const State& s) { write(s.p, s.physics.eos, s.t); }
+
+void SnapshotWriter::write(const ParticleStore& p, const TaitEOS& eos, double t) {
   char name[64];
   std::snprintf(name, sizeof name, "snap_%05zu.h5", entries_.size());
-  const fs::path final_path = pdir / name, tmp = pdir / (std::string(name) + ".tmp");
-  const ParticleStore& p = s.p;
   const std::size_t n = p.size();
+  if (!files_) {
+    entries_.push_back(name);
+    times_.push_back(t);
+    sizes_.push_back(n);
+    return;
+  }
+  const fs::path pdir = dir_ / "particles";
+  fs::create_directories(pdir);
+  const fs::path final_path = pdir / name, tmp = pdir / (std::string(name) + ".tmp");
   std::vector<float> x(n), y(n, 0.f), z(n), pr(n);
   std::vector<std::uint8_t> kind(n);
   for (std::size_t i = 0; i < n; ++i) {
     x[i] = static_cast<float>(p.x[i]);
     z[i] = static_cast<float>(p.z[i]);
-    pr[i] = s.physics.eos.pressure(p.rho[i]);
+    pr[i] = eos.pressure(p.rho[i]);
     kind[i] = static_cast<std::uint8_t>(p.kind[i]);
   }
   {
     H5File f = H5File::create(tmp.string());
-    f.attr("time", s.t);
+    f.attr("time", t);
     f.write("x", x); f.write("y", y); f.write("z", z);
     f.write("vx", p.vx); f.write("vz", p.vz);
     f.write("rho", p.rho); f.write("pressure", pr);
@@ -48,7 +55,7 @@ void SnapshotWriter::write(const State& s) {
   }
   commit_file(tmp, final_path);
   entries_.push_back(name);
-  times_.push_back(s.t);
+  times_.push_back(t);
   sizes_.push_back(n);
   write_xdmf();
 }

@@ -17,9 +17,11 @@ namespace fs = std::filesystem;
 
 class SnapshotWriter {
  public:
-  explicit SnapshotWriter(fs::path out_dir);
+  // writes_files = false keeps the list of snapshots only (the ranks other than 0 of a split run).
+  explicit SnapshotWriter(fs::path out_dir, bool writes_files = true);
   // Writes particles/snap_NNNNN.h5 and rewrites particles.xdmf listing all snapshots so far.
   void write(const State& s);
+  void write(const ParticleStore& p, const TaitEOS& eos, double t);
   int count() const { return static_cast<int>(entries_.size()); }
   // Restores the list of snapshots already on disk (restart).
   void restore(const std::vector<double>& times, const std::vector<std::size_t>& sizes);
@@ -29,6 +31,7 @@ class SnapshotWriter {
  private:
   void write_xdmf() const;
   fs::path dir_;
+  bool files_ = true;
   std::vector<std::string> entries_;
   std::vector<double> times_;
   std::vector<std::size_t> sizes_;

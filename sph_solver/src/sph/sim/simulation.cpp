@@ -12,6 +12,7 @@
 #include "sph/boundaries/geometry.hpp"
 #include "sph/io/checkpoint.hpp"
 #include "sph/io/hdf5_file.hpp"
+#include <cstring>
 
 namespace sph {
 
@@ -34,7 +35,8 @@ const char* diffusion_name(DiffusionKind d) {
 }  // namespace
 
 Simulation::Simulation(Scene scene, RunOptions options)
-    : scene_(std::move(scene)), opt_(std::move(options)), snapshots_(opt_.out_dir) {
+    : scene_(std::move(scene)), opt_(std::move(options)), comm_(Communicator::world()),
+      snapshots_(opt_.out_dir, comm_.root()) {
   if (opt_.threads > 0) omp_set_num_threads(opt_.threads);
   state_.scene = &scene_;
   state_.physics = scene_.physics;
@@ -51,7 +53,8 @@ Simulation::Simulation(Scene scene, RunOptions options)
     state_.bodies.push_back(std::move(b));
   }
   gauges_ = Gauges(scene_, state_.bodies);
-  for (const auto& w : scene_.warnings) std::fprintf(stderr, "sph: warning: %s\n", w.c_str());
+  if (comm_.root())
+    for (const auto& w : scene_.warnings) std::fprintf(stderr, "sph: warning: %s\n", w.c_str());
 }
 
 void Simulation::make_grid() {
@@ -78,21 +81,93 @@ void Simulation::initialise() {
   make_grid();
   n_fluid0_ = built.n_fluid;
   n_boundary_ = built.n_boundary;
-  stats_.initial_fluid_mass = fluid_mass();
+  stats_.initial_fluid_mass = fluid_mass();  // every rank still holds every particle
+  split(false);
   state_.place_bodies(0);
   state_.evaluate();
   state_.zero_wavemaker_gauges();
-  if (!state_.lost.empty())
-    throw SceneError(scene_.source + ": " + std::to_string(state_.lost.size()) +
+  const double lost = slabs_ ? comm_.sum(static_cast<double>(state_.lost.size())) : state_.lost.size();
+  if (lost > 0)
+    throw SceneError(scene_.source + ": " + std::to_string(static_cast<long>(lost)) +
                      " particles start outside the domain; enlarge domain.min/max");
   record_outputs(false);
 }
 
 double Simulation::fluid_mass() const {
   double m = 0;
-  for (std::size_t i = 0; i < state_.p.size(); ++i)
+  for (std::size_t i = state_.owned_begin(); i < state_.owned_end(); ++i)
     if (state_.p.kind[i] == Kind::Fluid) m += state_.p.mass[i];
-  return m;
+  return slabs_ ? comm_.sum(m) : m;
+}
+
+void Simulation::split(bool with_derivatives, const std::vector<int>& stored_cuts) {
+  if (comm_.size() == 1) return;
+  slabs_ = std::make_unique<SlabDecomposition>(comm_, state_.grid);
+  if (!slabs_->set_cuts(stored_cuts)) slabs_->balance(slabs_->column_load(state_.p, 0, state_.p.size(), false));
+  const std::vector<std::uint32_t> mine = slabs_->owned_indices(state_.p);
+  state_.p.permute(mine);
+  if (with_derivatives) {
+    Derivatives& d = state_.d;
+    for (std::vector<real>* v : {&d.ax, &d.az, &d.drho, &d.xsph_x, &d.xsph_z}) {
+      if (v->empty()) continue;
+      std::vector<real> kept(mine.size());
+      for (std::size_t k = 0; k < mine.size(); ++k) kept[k] = (*v)[mine[k]];
+      v->swap(kept);
+    }
+  }
+  state_.slabs = slabs_.get();
+}
+
+ParticleStore Simulation::gather_particles(Derivatives* d) {
+  const std::size_t b = state_.owned_begin(), e = state_.owned_end();
+  std::vector<char> buf;
+  pack_particles(state_.p, b, e, buf);
+  ParticleStore all;
+  append_particles(all, comm_.gather(buf));
+  if (d) {
+    const Derivatives& sd = state_.d;
+    const bool xsph = !sd.xsph_x.empty();
+    const int per = xsph ? 5 : 3;
+    std::vector<real> mine;
+    mine.reserve(per * (e - b));
+    for (std::size_t i = b; i < e; ++i) {
+      mine.insert(mine.end(), {sd.ax[i], sd.az[i], sd.drho[i]});
+      if (xsph) mine.insert(mine.end(), {sd.xsph_x[i], sd.xsph_z[i]});
+    }
+    std::vector<char> bytes(mine.size() * sizeof(real));
+    std::memcpy(bytes.data(), mine.data(), bytes.size());
+    const std::vector<char> got = comm_.gather(bytes);
+    std::vector<real> flat(got.size() / sizeof(real));
+    std::memcpy(flat.data(), got.data(), got.size());
+    const std::size_t n = flat.size() / per;
+    d->resize(n, xsph, false);
+    for (std::size_t i = 0; i < n; ++i) {
+      d->ax[i] = flat[per * i]; d->az[i] = flat[per * i + 1]; d->drho[i] = flat[per * i + 2];
+      if (xsph) { d->xsph_x[i] = flat[per * i + 3]; d->xsph_z[i] = flat[per * i + 4]; }
+    }
+    d->max_acc = sd.max_acc;
+    d->dt_cv = sd.dt_cv;
+  }
+  return all;
+}
+
+std::vector<LostParticle> Simulation::gather_lost() {
+  if (!slabs_) return state_.lost;
+  std::vector<char> buf(state_.lost.size() * sizeof(LostParticle));
+  if (!buf.empty()) std::memcpy(buf.data(), state_.lost.data(), buf.size());
+  const std::vector<char> got = comm_.gather(buf);
+  std::vector<LostParticle> all(got.size() / sizeof(LostParticle));
+  if (!got.empty()) std::memcpy(all.data(), got.data(), got.size());
+  return all;
+}
+
+void Simulation::write_snapshot() {
+  if (!slabs_) {
+    snapshots_.write(state_);
+    return;
+  }
+  const ParticleStore all = gather_particles(nullptr);
+  snapshots_.write(all, state_.physics.eos, state_.t);
 }
 
 std::string Simulation::check_stability(double dt) {
@@ -101,14 +176,14 @@ std::string Simulation::check_stability(double dt) {
   const real lo = static_cast<real>(scene_.rho_min), hi = static_cast<real>(scene_.rho_max);
   std::size_t bad = std::numeric_limits<std::size_t>::max();
   real worst_dev = 0;
-  const std::size_t n = p.size();
+  const std::size_t b = state_.owned_begin(), n = state_.owned_end();
   std::size_t fluid_left = 0;
 #pragma omp parallel
   {
     real dev_local = 0;
     std::size_t bad_local = std::numeric_limits<std::size_t>::max();
 #pragma omp for schedule(static) nowait reduction(+ : fluid_left)
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = b; i < n; ++i) {
       if (p.kind[i] != Kind::Fluid) continue;
       ++fluid_left;
       const bool finite = std::isfinite(p.x[i]) && std::isfinite(p.z[i]) && std::isfinite(p.vx[i]) &&
@@ -123,7 +198,6 @@ std::string Simulation::check_stability(double dt) {
       worst_dev = std::max(worst_dev, dev_local);
     }
   }
-  stats_.max_density_deviation = std::max(stats_.max_density_deviation, static_cast<double>(worst_dev));
   char msg[512];
   auto where = [&](std::size_t i) {
     char at[320];
@@ -131,13 +205,26 @@ std::string Simulation::check_stability(double dt) {
                   state_.step, state_.t, p.id[i], p.x[i], p.z[i], p.rho[i], p.vx[i], p.vz[i]);
     return std::string(at);
   };
+  std::string why;
   if (bad != std::numeric_limits<std::size_t>::max()) {
     const bool finite = std::isfinite(p.x[bad]) && std::isfinite(p.z[bad]) && std::isfinite(p.vx[bad]) &&
                         std::isfinite(p.vz[bad]) && std::isfinite(p.rho[bad]);
-    if (!finite) return "unstable: non-finite value (NaN/inf) at " + where(bad);
     std::snprintf(msg, sizeof msg, "unstable: density outside the band [%g, %g] kg/m^3 at ", scene_.rho_min, scene_.rho_max);
-    return std::string(msg) + where(bad);
+    why = finite ? std::string(msg) + where(bad) : "unstable: non-finite value (NaN/inf) at " + where(bad);
   }
+  if (slabs_) {
+    // One reduction: the lowest rank with a bad particle (the first in the global cell order, as on one
+    // rank), the density deviation, whether fluid is left anywhere. Every rank then stops with its message.
+    const int ranks = comm_.size();
+    double v[3] = {why.empty() ? 0.0 : static_cast<double>(ranks - comm_.rank()), static_cast<double>(worst_dev),
+                   fluid_left > 0 ? 1.0 : 0.0};
+    comm_.max(v, 3);
+    worst_dev = static_cast<real>(v[1]);
+    fluid_left = v[2] > 0 ? 1 : 0;
+    if (v[0] > 0) comm_.bcast(why, ranks - static_cast<int>(v[0]));
+  }
+  stats_.max_density_deviation = std::max(stats_.max_density_deviation, static_cast<double>(worst_dev));
+  if (!why.empty()) return why;
   const double floor = scene_.dt_floor_ratio * scene_.cfl * scene_.physics.h / scene_.physics.eos.c0;
   if (dt < floor) {
     std::snprintf(msg, sizeof msg, "unstable: time step %.3g s fell below the floor %.3g s (time.dt_floor_ratio = %g) at step %ld (t = %.6g s); largest fluid acceleration %.4g m/s^2",
@@ -157,13 +244,31 @@ void Simulation::record_outputs(bool final_step) {
   }
   const bool snap_due = scene_.snapshot_interval > 0 && state_.t + eps >= sched_.next_snapshot;
   if (snap_due || (final_step && scene_.write_final_snapshot && (snapshots_.times().empty() || snapshots_.times().back() < state_.t))) {
-    snapshots_.write(state_);
+    write_snapshot();
     if (scene_.snapshot_interval > 0)
       while (sched_.next_snapshot <= state_.t + eps) sched_.next_snapshot += scene_.snapshot_interval;
   }
 }
 
 void Simulation::write_checkpoint() {
+  // One file whatever the rank count: particles and their derivatives in global id order, with the run's
+  // order (the cell order, ranks concatenated) beside them, so that a restart on any number of ranks
+  // starts from the same state and one on the same single rank continues bit for bit.
+  Derivatives gathered_d;
+  ParticleStore p_id = slabs_ ? gather_particles(&gathered_d) : state_.p;
+  const Derivatives& d = slabs_ ? gathered_d : state_.d;
+  const std::vector<LostParticle> lost = gather_lost();
+  if (!comm_.root()) return;
+  std::vector<std::uint32_t> by_id(p_id.size()), run_order(p_id.size());
+  for (std::size_t i = 0; i < by_id.size(); ++i) by_id[i] = static_cast<std::uint32_t>(i);
+  std::sort(by_id.begin(), by_id.end(), [&](std::uint32_t a, std::uint32_t b) { return p_id.id[a] < p_id.id[b]; });
+  for (std::size_t k = 0; k < by_id.size(); ++k) run_order[by_id[k]] = static_cast<std::uint32_t>(k);
+  p_id.permute(by_id);
+  auto in_id_order = [&](const std::vector<real>& v) {
+    std::vector<real> out(v.empty() ? 0 : by_id.size());
+    for (std::size_t k = 0; k < out.size(); ++k) out[k] = v[by_id[k]];
+    return out;
+  };
   const fs::path final_path = opt_.out_dir / "checkpoint.h5", tmp = opt_.out_dir / "checkpoint.h5.tmp";
   {
     H5File f = H5File::create(tmp.string());
@@ -182,13 +287,18 @@ void Simulation::write_checkpoint() {
     f.attr("restarts", static_cast<double>(stats_.restarts));
     f.attr("n_fluid0", static_cast<double>(n_fluid0_));
     f.attr("n_boundary", static_cast<double>(n_boundary_));
+    f.attr("ranks", static_cast<double>(comm_.size()));
     H5Group pg = f.group("particles");
-    save_particles(pg, state_.p);
+    save_particles(pg, p_id);
+    f.write("run_order", run_order);
+    if (slabs_) {
+      std::vector<std::int64_t> cuts(slabs_->cuts().begin(), slabs_->cuts().end());
+      f.write("slab_cuts", cuts);
+    }
     // The derivatives of the stored state go too: recomputing them would use a later SPS stress.
     H5Group dg = f.group("derivatives");
-    const Derivatives& d = state_.d;
-    dg.write("ax", d.ax); dg.write("az", d.az); dg.write("drho", d.drho);
-    dg.write("xsph_x", d.xsph_x); dg.write("xsph_z", d.xsph_z);
+    dg.write("ax", in_id_order(d.ax)); dg.write("az", in_id_order(d.az)); dg.write("drho", in_id_order(d.drho));
+    dg.write("xsph_x", in_id_order(d.xsph_x)); dg.write("xsph_z", in_id_order(d.xsph_z));
     dg.attr("max_acc", static_cast<double>(d.max_acc));
     dg.attr("dt_cv", static_cast<double>(d.dt_cv));
     std::vector<double> disp;
@@ -204,7 +314,7 @@ void Simulation::write_checkpoint() {
     std::vector<std::uint32_t> ids;
     std::vector<double> lx, lz;
     std::vector<std::uint8_t> lk;
-    for (const auto& l : state_.lost) { ids.push_back(l.id); lx.push_back(l.x); lz.push_back(l.z); lk.push_back(static_cast<std::uint8_t>(l.kind)); }
+    for (const auto& l : lost) { ids.push_back(l.id); lx.push_back(l.x); lz.push_back(l.z); lk.push_back(static_cast<std::uint8_t>(l.kind)); }
     lg.write("id", ids); lg.write("x", lx); lg.write("z", lz); lg.write("kind", lk);
     H5Group gg = f.group("gauges");
     for (const auto& s : gauges_.series()) {
@@ -233,6 +343,10 @@ void Simulation::read_checkpoint() {
     throw SceneError(scene_.source + ": differs from the scene stored in " + path.string() +
                      " (only time.end may change on restart)");
   state_.p = load_particles(f.open_group("particles"));
+  // Back in the order of the run that wrote it (checkpoints without run_order were written in it).
+  std::vector<std::uint32_t> run_order;
+  if (f.has("run_order")) run_order = f.read<std::uint32_t>("run_order");
+  if (!run_order.empty()) state_.p.permute(run_order);
   make_grid();
   state_.t = f.attr_double("t");
   state_.step = static_cast<long>(f.attr_double("step"));
@@ -260,7 +374,8 @@ void Simulation::read_checkpoint() {
   const auto ids = lg.read<std::uint32_t>("id");
   const auto lx = lg.read<double>("x"), lz = lg.read<double>("z");
   const auto lk = lg.read<std::uint8_t>("kind");
-  for (std::size_t i = 0; i < ids.size(); ++i) state_.lost.push_back({ids[i], lx[i], lz[i], static_cast<Kind>(lk[i])});
+  if (comm_.root())  // one list of the particles lost so far, on rank 0
+    for (std::size_t i = 0; i < ids.size(); ++i) state_.lost.push_back({ids[i], lx[i], lz[i], static_cast<Kind>(lk[i])});
   const H5Group gg = f.open_group("gauges");
   for (auto& s : gauges_.series()) {
     const H5Group g1 = gg.open_group(s.spec.name);
@@ -276,9 +391,19 @@ void Simulation::read_checkpoint() {
   Derivatives& d = state_.d;
   d.ax = dg.read<real>("ax"); d.az = dg.read<real>("az"); d.drho = dg.read<real>("drho");
   d.xsph_x = dg.read<real>("xsph_x"); d.xsph_z = dg.read<real>("xsph_z");
+  if (!run_order.empty())
+    for (std::vector<real>* v : {&d.ax, &d.az, &d.drho, &d.xsph_x, &d.xsph_z}) {
+      if (v->empty()) continue;
+      std::vector<real> w(run_order.size());
+      for (std::size_t k = 0; k < w.size(); ++k) w[k] = (*v)[run_order[k]];
+      v->swap(w);
+    }
   d.max_acc = static_cast<real>(dg.attr_double("max_acc"));
   d.dt_cv = static_cast<real>(dg.attr_double("dt_cv"));
   restarted_from_ = path.string();
+  std::vector<int> cuts;
+  if (f.has("slab_cuts")) for (const std::int64_t c : f.read<std::int64_t>("slab_cuts")) cuts.push_back(static_cast<int>(c));
+  split(true, cuts);
   // The stored order is the cell order; this only rebuilds the cell starts.
   state_.grid.sort(state_.p, state_.lost);
 }
@@ -292,29 +417,55 @@ void Simulation::progress_line(double wall, bool final) const {
   std::fflush(stderr);
 }
 
-void Simulation::write_summary(double wall_this_run) const {
-  std::size_t n_fluid = 0;
+void Simulation::write_summary(double wall_this_run) {
+  double n_fluid = 0, n_all = static_cast<double>(state_.owned_end() - state_.owned_begin());
   double max_speed = 0;
-  for (std::size_t i = 0; i < state_.p.size(); ++i)
+  for (std::size_t i = state_.owned_begin(); i < state_.owned_end(); ++i)
     if (state_.p.kind[i] == Kind::Fluid) {
       ++n_fluid;
       max_speed = std::max(max_speed, std::hypot(double(state_.p.vx[i]), double(state_.p.vz[i])));
     }
+  const double fluid_now = fluid_mass();
+  nlohmann::json mpi = nullptr;
+  if (slabs_) {
+    double counts[2] = {n_fluid, n_all};
+    comm_.sum(counts, 2);
+    n_fluid = counts[0];
+    n_all = counts[1];
+    max_speed = comm_.max(max_speed);
+    const auto& st = slabs_->stats();
+    // Per rank: time in migration + halo exchange (with the waits they imply), its share of the time loop.
+    double mine[3] = {st.exchange_s, st.exchange_s / std::max(loop_wall_, 1e-12), -st.exchange_s};
+    comm_.max(mine, 3);
+    const double migrated = comm_.sum(static_cast<double>(st.migrated));
+    const double ghosts = comm_.sum(st.exchanges ? st.ghosts / st.exchanges : 0.0);
+    const double owned = static_cast<double>(state_.owned_end() - state_.owned_begin());
+    double load[2] = {owned, -owned};
+    comm_.max(load, 2);
+    mpi = {{"halo_exchange_s_max", mine[0]}, {"halo_exchange_s_min", -mine[2]}, {"halo_fraction", mine[1]},
+           {"mean_ghosts_per_rank", ghosts / comm_.size()}, {"migrated", migrated}, {"rebalances", st.rebalances},
+           {"rebalance_every_steps", opt_.rebalance_every}, {"final_particles_per_rank_max", load[0]},
+           {"final_particles_per_rank_min", -load[1]}, {"slab_cuts", slabs_->cuts()},
+           {"exchange_note", "halo_exchange_s: drop old ghosts, migration, halo packing, neighbour messages, "
+                             "the extra cell-start pass and the time-step reduction, per force evaluation"}};
+  }
+  const std::vector<LostParticle> all_lost = gather_lost();
+  if (!comm_.root()) return;
   double lost_fluid_mass = 0;
   nlohmann::json lost = nlohmann::json::array();
-  for (const auto& l : state_.lost) {
+  for (const auto& l : all_lost) {
     if (l.kind == Kind::Fluid) lost_fluid_mass += scene_.physics.eos.rho0 * scene_.dp * scene_.dp;
     if (lost.size() < 50) lost.push_back({{"id", l.id}, {"x", l.x}, {"z", l.z}});
   }
   const double m0 = stats_.initial_fluid_mass;
-  const double mass_error = m0 > 0 ? std::abs(fluid_mass() + lost_fluid_mass - m0) / m0 : 0;
+  const double mass_error = m0 > 0 ? std::abs(fluid_now + lost_fluid_mass - m0) / m0 : 0;
   nlohmann::json j = {
       {"status", stats_.status},
       {"scene", scene_.name},
       {"scene_file", scene_.source},
       {"solver_version", SPH_VERSION},
-      {"particles", state_.p.size()},
-      {"fluid_particles", n_fluid},
+      {"particles", static_cast<std::size_t>(n_all)},
+      {"fluid_particles", static_cast<std::size_t>(n_fluid)},
       {"boundary_particles", n_boundary_},
       {"steps", state_.step},
       {"force_evaluations", state_.evaluations},
@@ -323,14 +474,15 @@ void Simulation::write_summary(double wall_this_run) const {
       {"wall_time_this_run_s", wall_this_run},
       {"time_loop_wall_s", loop_wall_},
       // Throughput of the time loop alone (set-up and the final writes excluded).
-      {"particle_steps_per_s", loop_wall_ > 0 ? static_cast<double>(state_.p.size()) * steps_this_run_ / loop_wall_ : 0.0},
+      {"particle_steps_per_s", loop_wall_ > 0 ? n_all * steps_this_run_ / loop_wall_ : 0.0},
       {"mass_error", mass_error},
       {"max_density_deviation", stats_.max_density_deviation},
-      {"particles_lost", state_.lost.size()},
+      {"particles_lost", all_lost.size()},
       {"final_max_speed", max_speed},
       {"lost", lost},
       {"threads", omp_get_max_threads()},
-      {"ranks", 1},
+      {"ranks", comm_.size()},
+      {"mpi", mpi},
       {"restarts", stats_.restarts},
       {"restarted_from", restarted_from_},
       {"dp", scene_.dp},
@@ -352,7 +504,7 @@ void Simulation::write_summary(double wall_this_run) const {
 
 int Simulation::run() {
   const auto t0 = clock_type::now();
-  fs::create_directories(opt_.out_dir);
+  if (comm_.root()) fs::create_directories(opt_.out_dir);
   if (opt_.restart) read_checkpoint();
   else initialise();
   const auto t_loop = clock_type::now();
@@ -362,6 +514,8 @@ int Simulation::run() {
   const double t_end = scene_.t_end;
   const real h = scene_.physics.h;
   while (state_.t < t_end * (1 - 1e-12)) {
+    if (slabs_ && opt_.rebalance_every > 0 && state_.step > 0 && state_.step % opt_.rebalance_every == 0)
+      slabs_->request_rebalance();
     const double dt_force = state_.d.max_acc > 0 ? std::sqrt(h / state_.d.max_acc) : 1e30;
     const double dt_stable = scene_.cfl * std::min<double>(dt_force, state_.d.dt_cv);
     const double dt = std::min(dt_stable, t_end - state_.t);
@@ -379,7 +533,8 @@ int Simulation::run() {
       break;
     }
     record_outputs(false);
-    const double wall = seconds_since(t0);
+    // Ranks decide on a wall-clock checkpoint together (it is a collective), on the slowest clock.
+    const double wall = slabs_ && scene_.checkpoint_wall_interval > 0 ? comm_.max(seconds_since(t0)) : seconds_since(t0);
     const bool ckpt_sim = scene_.checkpoint_interval > 0 && state_.t >= sched_.next_checkpoint;
     const bool ckpt_wall = scene_.checkpoint_wall_interval > 0 && wall - last_checkpoint_wall >= scene_.checkpoint_wall_interval;
     if (ckpt_sim || ckpt_wall) {
@@ -388,7 +543,7 @@ int Simulation::run() {
       write_checkpoint();
       last_checkpoint_wall = wall;
     }
-    if (opt_.progress && wall - last_progress >= 0.5) {
+    if (opt_.progress && comm_.root() && wall - last_progress >= 0.5) {
       progress_line(wall, false);
       last_progress = wall;
     }
@@ -403,8 +558,8 @@ int Simulation::run() {
   stats_.wall_time += wall;
   if (code == 0) record_outputs(true);
   if (code != 3) write_checkpoint();
-  if (!gauges_.empty()) write_gauges(opt_.out_dir / "gauges.h5", gauges_.series());
-  if (opt_.progress) progress_line(wall, true);
+  if (!gauges_.empty() && comm_.root()) write_gauges(opt_.out_dir / "gauges.h5", gauges_.series());
+  if (opt_.progress && comm_.root()) progress_line(wall, true);
   write_summary(wall);
   return code;
 }

@@ -8,6 +8,8 @@
 #include "sph/gauges/gauges.hpp"
 #include "sph/integrators/integrator.hpp"
 #include "sph/io/outputs.hpp"
+#include "sph/parallel/communicator.hpp"
+#include "sph/parallel/slab_decomposition.hpp"
 #include "sph/scene/scene.hpp"
 #include "sph/sim/state.hpp"
 
@@ -19,6 +21,7 @@ struct RunOptions {
   bool restart = false;   // continue from out_dir/checkpoint.h5
   bool progress = false;  // terminal progress line
   long max_steps = 0;     // stop (as if interrupted) after this many steps; 0 = no limit. For tests.
+  long rebalance_every = 100;  // MPI: re-cut the slabs every this many steps; 0 = never
 };
 
 struct RunStats {
@@ -52,12 +55,22 @@ class Simulation {
   void record_outputs(bool force_all);
   void write_checkpoint();
   void read_checkpoint();
-  void write_summary(double wall_this_run) const;
+  void write_summary(double wall_this_run);
   void progress_line(double wall, bool final) const;
   double fluid_mass() const;
+  // Splits the complete particle set every rank holds into slabs and keeps this rank's (with the matching
+  // derivatives, on restart); does nothing on one rank. stored_cuts: the checkpoint's, reused if they fit.
+  void split(bool with_derivatives, const std::vector<int>& stored_cuts = {});
+  // The owned particles of every rank, on rank 0, in rank order (the global cell order); with their
+  // derivatives (ax, az, drho and XSPH per particle) if d is given.
+  ParticleStore gather_particles(Derivatives* d);
+  std::vector<LostParticle> gather_lost();
+  void write_snapshot();
 
   Scene scene_;
   RunOptions opt_;
+  Communicator& comm_;
+  std::unique_ptr<SlabDecomposition> slabs_;  // set when running on several ranks
   State state_;
   std::unique_ptr<Integrator> integrator_;
   Gauges gauges_;

@@ -31,9 +31,11 @@ double Body::velocity(double t) const {
 }
 
 void State::evaluate() {
-  grid.sort(p, lost);
+  if (slabs) slabs->exchange(p, grid, lost);  // migration, cell sort and halo
+  else grid.sort(p, lost);
   d.resize(p.size(), physics.xsph_eps > 0, physics.viscosity == ViscosityKind::LaminarSps);
   force(physics, grid, p, scratch, d);
+  if (slabs) slabs->reduce_step_limits(p, d);
   if (physics.viscosity == ViscosityKind::LaminarSps) {
     p.tau_xx.swap(d.tau_xx);
     p.tau_xz.swap(d.tau_xz);
@@ -81,7 +83,7 @@ void State::steer_wavemakers(double dt) {
     const double x_gauge = body.face_x + body.disp + ps.gauge_distance;
     const double eta = ps.absorption == PistonSpec::Absorption::None
                            ? NAN
-                           : Gauges::surface_level(*this, x_gauge) - body.gauge_zero;
+                           : Gauges::surface_level_global(*this, x_gauge) - body.gauge_zero;
     body.piston->begin_step(t, dt, eta);
   }
 }
@@ -91,7 +93,7 @@ void State::zero_wavemaker_gauges() {
     Body& body = bodies[b];
     if (!body.piston) continue;
     const PistonSpec& ps = body.piston->spec();
-    const double level = Gauges::surface_level(*this, body.face_x + body.disp + ps.gauge_distance);
+    const double level = Gauges::surface_level_global(*this, body.face_x + body.disp + ps.gauge_distance);
     body.gauge_zero = std::isfinite(level) ? level : ps.still_water_level;
   }
 }

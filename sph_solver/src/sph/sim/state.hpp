@@ -7,6 +7,7 @@
 
 #include "sph/core/cell_grid.hpp"
 #include "sph/core/particles.hpp"
+#include "sph/parallel/slab_decomposition.hpp"
 #include "sph/physics/interaction.hpp"
 #include "sph/scene/scene.hpp"
 
@@ -37,6 +38,12 @@ struct State {
   double t = 0;
   long step = 0;
   long evaluations = 0;
+  // Set when the run is split over several MPI ranks (null on one rank): then p holds this rank's
+  // particles between the ghosts of its neighbours, p[owned_begin(), owned_end()).
+  SlabDecomposition* slabs = nullptr;
+
+  std::size_t owned_begin() const { return slabs ? slabs->halo_front() : 0; }
+  std::size_t owned_end() const { return p.size() - (slabs ? slabs->halo_back() : 0); }
 
   void evaluate();
   void place_bodies(double time);

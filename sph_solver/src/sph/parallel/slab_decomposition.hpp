@@ -1,0 +1,81 @@
+#pragma once
+// Domain decomposition into x-slabs of whole cell columns, one slab per MPI rank.
+//
+// Rank r owns the cell columns [cut[r], cut[r+1]) and every particle in them. Cells are 2h wide and
+// numbered x-major, so after the cell sort a rank's particles are one contiguous block, and the halo a
+// neighbour needs (everything within 2h of the slab edge) is exactly the first or last column of that
+// block. Once per force evaluation, exchange() drops the previous ghosts, hands particles that crossed a
+// slab edge to their new owner, sorts, and puts the neighbours' edge columns in front of and behind the
+// owned block, so that the store stays in cell order: [ghosts from the left | owned | ghosts from the
+// right]. The pair pass then runs unchanged over the whole store; the ghosts' own derivatives are
+// discarded (their neighbourhoods are one-sided) and reduce_step_limits() takes the time-step limits over
+// owned particles only, across all ranks.
+#include <cstdint>
+#include <vector>
+
+#include "sph/core/cell_grid.hpp"
+#include "sph/core/particles.hpp"
+#include "sph/parallel/communicator.hpp"
+#include "sph/physics/interaction.hpp"
+
+namespace sph {
+
+class SlabDecomposition {
+ public:
+  SlabDecomposition(Communicator& comm, const CellGrid& grid);
+
+  Communicator& comm() const { return *comm_; }
+  const std::vector<int>& cuts() const { return cuts_; }
+  // Cuts from a checkpoint written on the same number of ranks; false (cuts unchanged) otherwise.
+  bool set_cuts(const std::vector<int>& cuts);
+  // Cuts so that every rank carries about the same load, from the load per cell column summed over all
+  // ranks (a fluid particle counts 1, a boundary particle kBoundaryWeight), at least one column each.
+  void balance(const std::vector<double>& column_load);
+  // Load per cell column of the particles [begin, end) of p; summed over all ranks if `global`.
+  std::vector<double> column_load(const ParticleStore& p, std::size_t begin, std::size_t end, bool global) const;
+  static constexpr double kBoundaryWeight = 0.5;  // boundary particles only sum continuity in the pair pass
+
+  // Owner of the column holding x (x outside the grid: the nearest column's owner).
+  int owner(pos_t x) const;
+  bool owns_x(pos_t x) const { return owner(x) == comm_->rank(); }
+  // Indices of the particles of a complete set (every rank holding all) that this rank owns, in order.
+  std::vector<std::uint32_t> owned_indices(const ParticleStore& p) const;
+
+  // The re-cut happens inside the next exchange(), where the derivatives are about to be recomputed.
+  void request_rebalance() { rebalance_due_ = true; }
+  void exchange(ParticleStore& p, CellGrid& grid, std::vector<LostParticle>& lost);
+  // Largest fluid acceleration over owned particles, smallest dt_cv, both over all ranks.
+  void reduce_step_limits(const ParticleStore& p, Derivatives& d);
+
+  std::size_t halo_front() const { return front_; }
+  std::size_t halo_back() const { return back_; }
+  void forget_halo() { front_ = back_ = 0; }  // after a restart: the store holds owned particles only
+
+  struct Stats {
+    double exchange_s = 0;  // migration, halo, their collectives and the extra sort (wall time)
+    long exchanges = 0, rebalances = 0, migrated = 0;
+    double ghosts = 0;      // summed over exchanges (mean = ghosts / exchanges)
+  };
+  const Stats& stats() const { return stats_; }
+
+ private:
+  void migrate(ParticleStore& p);
+  int column_owner(int cx) const;
+
+  Communicator* comm_;
+  const CellGrid* grid_;
+  std::vector<int> cuts_;  // size() + 1 column indices
+  std::size_t front_ = 0, back_ = 0;
+  bool rebalance_due_ = false;
+  Stats stats_;
+};
+
+// Every field of particles, packed field by field (ParticleStore::for_each_field order), for transfers.
+std::size_t particle_bytes(ParticleStore& p);
+void pack_particles(ParticleStore& p, std::size_t begin, std::size_t end, std::vector<char>& out);
+void pack_particles(ParticleStore& p, const std::vector<std::uint32_t>& idx, std::vector<char>& out);
+// Adds the packed particles behind (or in front of) those in p; returns how many.
+std::size_t append_particles(ParticleStore& p, const std::vector<char>& buf);
+std::size_t prepend_particles(ParticleStore& p, const std::vector<char>& buf);
+
+}  // namespace sph
