@@ -10,7 +10,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 SPH_SOURCES := $(shell find sph_solver -type f \( -name '*.cpp' -o -name '*.hpp' -o -name 'CMakeLists.txt' \) 2>/dev/null)
 PYTEST_ARGS ?=
 
-.PHONY: setup apt venv solver test run bench bench-sph validate clean distclean
+.PHONY: setup apt venv solver test run bench bench-sph bench-mpi validate clean distclean
 
 setup: apt venv solver
 
@@ -45,12 +45,21 @@ bench: bench-sph
 bench-sph: setup
 	$(PY) -m workflows bench sph
 
+# MPI throughput: 1 and 2 ranks x 1 thread, 1 rank x 2 threads, and the plain (non-MPI) build for the
+# 1-rank overhead; bench/mpi_throughput.json and .png.
+bench-mpi: setup $(BUILD)-plain/bin/sph
+	$(PY) -m workflows bench mpi
+$(BUILD)-plain/bin/sph: sph_solver/CMakeLists.txt $(SPH_SOURCES)
+	cmake -S sph_solver -B $(BUILD)-plain -G Ninja $(CMAKE_FLAGS) -DSPH_WITH_MPI=OFF -DSPH_WITH_TESTS=OFF
+	cmake --build $(BUILD)-plain --parallel
+	@touch $@
+
 # Full-resolution validation cases (not in CI): validation/<case>.json and a plot per case.
 validate: setup
 	$(PY) -m workflows validate $(CASES)
 
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) $(BUILD)-plain
 	find . -name __pycache__ -type d -prune -exec rm -rf {} +
 
 distclean: clean

@@ -29,7 +29,7 @@ def bench_sph(out_json: Path, quick: bool = False, threads: tuple[int, ...] = (1
         span = span / 10 if quick else span
         for n in threads:
             run = run_sph(SCENE, REPO_ROOT / "runs" / "bench" / f"dp{dp:g}_t{n}",
-                          [f"resolution.dp={dp}", f"time.end={span}"], threads=n)
+                          [f"resolution.dp={dp}", f"time.end={span}"], threads=n, ranks=1)
             s = run.summary
             cases.append({"dp": dp, "particles": s["particles"], "threads": s["threads"], "steps": s["steps"],
                           "sim_span_s": s["sim_time_s"], "wall_time_s": s["time_loop_wall_s"],

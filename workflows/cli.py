@@ -29,7 +29,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         s = result.summary
         print(f"sph: {s['status']}: {s['particles']} particles, {s['steps']} steps, {s['sim_time_s']:.4g} s simulated "
               f"in {s['wall_time_s']:.1f} s ({s['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s, "
-              f"{s['threads']} threads); {args.out}/summary.json")
+              f"{s['threads']} threads x {s.get('ranks', 1)} ranks); {args.out}/summary.json")
         return 0 if result.ok else 3
     raise scene_file.SceneFileError(f"{args.scene}: scene.type = {kind!r} is not valid; valid: sph, far_field")
 
@@ -40,6 +40,10 @@ def cmd_main(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    if args.what == "mpi":
+        from .bench_mpi import bench_mpi
+        bench_mpi(REPO_ROOT / "bench" / "mpi_throughput.json", quick=args.quick)
+        return 0
     from .bench_sph import bench_sph
     bench_sph(REPO_ROOT / "bench" / "sph_throughput.json", quick=args.quick)
     return 0
@@ -69,7 +73,7 @@ def parser() -> argparse.ArgumentParser:
     m.add_argument("--threads", type=int, default=None)
     m.set_defaults(func=cmd_main)
     b = sub.add_parser("bench", help="benchmarks (make bench)")
-    b.add_argument("what", choices=["sph"])
+    b.add_argument("what", choices=["sph", "mpi"])
     b.add_argument("--quick", action="store_true", help="short spans, for a smoke test")
     b.set_defaults(func=cmd_bench)
     v = sub.add_parser("validate", help="full-resolution validation cases (make validate)")

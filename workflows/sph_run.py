@@ -8,7 +8,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from .toolchain import find_sph
+from .toolchain import ToolchainError, find_mpi, find_sph
 
 
 class SphRunError(RuntimeError):
@@ -30,10 +30,32 @@ def progress_wanted() -> bool:
     return sys.stderr.isatty() and os.environ.get("CI", "").lower() not in ("1", "true", "yes")
 
 
+def ranks_wanted(ranks: int | None = None) -> int:
+    """MPI ranks for an SPH run: the argument, else $SPH_RANKS, else 1 (no mpirun)."""
+    if ranks is None:
+        text = os.environ.get("SPH_RANKS", "").strip() or "1"
+        try:
+            ranks = int(text)
+        except ValueError:
+            raise ToolchainError(f"SPH_RANKS = {text!r} is not valid: a whole number of MPI ranks >= 1") from None
+    if ranks < 1:
+        raise ToolchainError(f"SPH ranks = {ranks} is not valid: a whole number of MPI ranks >= 1")
+    return ranks
+
+
+def sph_command(program: list[str], ranks: int, threads: int | None) -> list[str]:
+    """`program` as is on one rank, else under mpirun (unbound when a rank runs several threads)."""
+    if ranks == 1:
+        return program
+    # Oversubscription allowed: a workstation run of more ranks than free cores is slow, not wrong.
+    return find_mpi().command(ranks, program, oversubscribe=True, bind_to_none=threads != 1)
+
+
 def run_sph(scene: Path, out_dir: Path, overrides: list[str] = (), threads: int | None = None,
-            extra_args: list[str] = ()) -> SphResult:
-    """Run one SPH scene; scene errors raise SphRunError with the solver's message, an unstable run
-    returns its summary (status names the cause) so the caller decides."""
+            extra_args: list[str] = (), ranks: int | None = None) -> SphResult:
+    """Run one SPH scene, on `ranks` MPI ranks (default: $SPH_RANKS, else 1) of `threads` threads each;
+    scene errors raise SphRunError with the solver's message, an unstable run returns its summary
+    (status names the cause) so the caller decides."""
     cmd = [str(find_sph()), "run", str(scene), "--out", str(out_dir)]
     for o in overrides:
         cmd += ["--set", o]
@@ -42,6 +64,7 @@ def run_sph(scene: Path, out_dir: Path, overrides: list[str] = (), threads: int 
     if not progress_wanted():
         cmd.append("--no-progress")
     cmd += list(extra_args)
+    cmd = sph_command(cmd, ranks_wanted(ranks), threads)
     proc = subprocess.run(cmd, stderr=None if progress_wanted() else subprocess.PIPE, text=True)
     summary_path = out_dir / "summary.json"
     if proc.returncode in (1, 2, 5, 6) or not summary_path.exists():

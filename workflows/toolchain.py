@@ -72,8 +72,11 @@ class MPI:
     mpirun: str
     flags: tuple[str, ...]
 
-    def command(self, ranks: int, program: list[str], oversubscribe: bool = False) -> list[str]:
+    def command(self, ranks: int, program: list[str], oversubscribe: bool = False,
+                bind_to_none: bool = False) -> list[str]:
         extra = ("--oversubscribe",) if oversubscribe else ()
+        if bind_to_none:  # OpenMP threads of one rank would otherwise share the one core the rank is bound to
+            extra += ("--bind-to", "none")
         return [self.mpirun, *self.flags, *extra, "-np", str(ranks), *program]
 
 

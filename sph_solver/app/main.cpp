@@ -45,6 +45,8 @@ int run_main(int argc, char** argv);
 int main(int argc, char** argv) {
   sph::Communicator::init(&argc, &argv);
   const int code = run_main(argc, argv);
+  // Rank 0 may still be writing when the others are done; mpirun stops every rank once one exits non-zero.
+  sph::Communicator::world().barrier();
   sph::Communicator::finalize();
   return code;
 }
@@ -53,7 +55,10 @@ int run_main(int argc, char** argv) {
   sph::Communicator& comm = sph::Communicator::world();
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) return usage_error("no command");
-  if (args[0] == "--version") { std::printf("sph %s\n", SPH_VERSION); return 0; }
+  if (args[0] == "--version") {
+    if (comm.root()) std::printf("sph %s (%s)\n", SPH_VERSION, sph::Communicator::built_with_mpi() ? "MPI" : "no MPI");
+    return 0;
+  }
   if (args[0] == "--help" || args[0] == "-h") { std::printf("%s", kUsage); return 0; }
   const std::string command = args[0];
   if (command != "run" && command != "check") return usage_error("unknown command '" + command + "'");

@@ -18,7 +18,7 @@ struct Timer {
   ~Timer() { acc += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
 };
 
-bool mpi_running() {
+[[maybe_unused]] bool mpi_running() {
 #ifdef SPH_WITH_MPI
   int up = 0, down = 0;
   MPI_Initialized(&up);
@@ -29,7 +29,7 @@ bool mpi_running() {
 #endif
 }
 
-int checked_int(std::size_t n) {
+[[maybe_unused]] int checked_int(std::size_t n) {
   if (n > static_cast<std::size_t>(2147483647)) throw std::runtime_error("MPI message over 2 GiB");
   return static_cast<int>(n);
 }
@@ -105,7 +105,7 @@ void Communicator::bcast(std::string& s, int from) {
   s.resize(static_cast<std::size_t>(n));
   MPI_Bcast(s.data(), checked_int(s.size()), MPI_CHAR, from, MPI_COMM_WORLD);
 #else
-  (void)from;
+  (void)s; (void)from;
 #endif
 }
 

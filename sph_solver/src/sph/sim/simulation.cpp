@@ -122,8 +122,20 @@ ParticleStore Simulation::gather_particles(Derivatives* d) {
   const std::size_t b = state_.owned_begin(), e = state_.owned_end();
   std::vector<char> buf;
   pack_particles(state_.p, b, e, buf);
+  // Packed buffers are field by field per rank: unpack them rank by rank.
+  const std::uint64_t mine = e - b;
+  std::vector<char> count_bytes(sizeof mine);
+  std::memcpy(count_bytes.data(), &mine, sizeof mine);
+  const std::vector<char> counts = comm_.gather(count_bytes), packed = comm_.gather(buf);
   ParticleStore all;
-  append_particles(all, comm_.gather(buf));
+  const std::size_t per = particle_bytes(all);
+  std::size_t at = 0;
+  for (std::size_t r = 0; r * sizeof mine < counts.size(); ++r) {
+    std::uint64_t k = 0;
+    std::memcpy(&k, counts.data() + r * sizeof mine, sizeof k);
+    append_particles(all, std::vector<char>(packed.begin() + at, packed.begin() + at + k * per));
+    at += k * per;
+  }
   if (d) {
     const Derivatives& sd = state_.d;
     const bool xsph = !sd.xsph_x.empty();
