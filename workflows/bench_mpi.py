@@ -44,6 +44,8 @@ def _case(label: str, ranks: int, threads: int, span: float, binary: Path | None
             "wall_time_s": s["time_loop_wall_s"], "particle_steps_per_s": s["particle_steps_per_s"],
             "status": s["status"], "halo_exchange_s": mpi.get("halo_exchange_s_max", 0.0),
             "halo_fraction": mpi.get("halo_fraction", 0.0), "mean_ghosts_per_rank": mpi.get("mean_ghosts_per_rank", 0),
+            "halo_local_work_s": mpi.get("halo_local_work_s_max", 0.0), "mpi_calls_s": mpi.get("mpi_calls_s_max", 0.0),
+            "force_evaluations": s["force_evaluations"], "load_average_before": os.getloadavg()[0],
             "rebalances": mpi.get("rebalances", 0), "slab_cuts": mpi.get("slab_cuts")}
     print(f"{label}: {case['particles']} particles, {case['ranks']} rank(s) x {case['threads']} thread(s): "
           f"{case['steps']} steps in {case['wall_time_s']:.1f} s -> {case['particle_steps_per_s'] / 1e6:.2f} M "

@@ -186,6 +186,7 @@ void SlabDecomposition::migrate(ParticleStore& p) {
 
 void SlabDecomposition::exchange(ParticleStore& p, CellGrid& grid, std::vector<LostParticle>& lost) {
   auto t0 = clock_type::now();
+  const double mpi0 = comm_->seconds();
   const int me = comm_->rank(), n = comm_->size();
   if (front_ || back_) {
     const std::size_t keep_end = p.size() - back_;
@@ -227,10 +228,12 @@ void SlabDecomposition::exchange(ParticleStore& p, CellGrid& grid, std::vector<L
   ++stats_.exchanges;
   stats_.ghosts += static_cast<double>(front_ + back_);
   stats_.exchange_s += since(t0);
+  stats_.mpi_s += comm_->seconds() - mpi0;
 }
 
 void SlabDecomposition::reduce_step_limits(const ParticleStore& p, Derivatives& d) {
   const auto t0 = clock_type::now();
+  const double mpi0 = comm_->seconds();
   const std::size_t end = p.size() - back_;
   real m2 = 0;
 #pragma omp parallel for schedule(static) reduction(max : m2)
@@ -242,6 +245,7 @@ void SlabDecomposition::reduce_step_limits(const ParticleStore& p, Derivatives& 
   d.max_acc = static_cast<real>(v[0]);
   d.dt_cv = static_cast<real>(-v[1]);
   stats_.exchange_s += since(t0);
+  stats_.mpi_s += comm_->seconds() - mpi0;
 }
 
 }  // namespace sph

@@ -53,6 +53,7 @@ class SlabDecomposition {
 
   struct Stats {
     double exchange_s = 0;  // migration, halo, their collectives and the extra sort (wall time)
+    double mpi_s = 0;       // the part of exchange_s inside MPI calls (messages and the waits for other ranks)
     long exchanges = 0, rebalances = 0, migrated = 0;
     double ghosts = 0;      // summed over exchanges (mean = ghosts / exchanges)
   };
