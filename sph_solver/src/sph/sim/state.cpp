@@ -31,9 +31,11 @@ double Body::velocity(double t) const {
 }
 
 void State::evaluate() {
-  grid.sort(p, lost);
+  if (slabs) slabs->exchange(p, grid, lost);  // migration, cell sort and halo
+  else grid.sort(p, lost);
   d.resize(p.size(), physics.xsph_eps > 0, physics.viscosity == ViscosityKind::LaminarSps);
   force(physics, grid, p, scratch, d);
+  if (slabs) slabs->reduce_step_limits(p, d);
   if (physics.viscosity == ViscosityKind::LaminarSps) {
     p.tau_xx.swap(d.tau_xx);
     p.tau_xz.swap(d.tau_xz);
@@ -81,7 +83,7 @@ void State::steer_wavemakers(double dt) {
     if (!body.piston || body.gauge_body != b) continue;
     const PistonSpec& ps = body.piston->spec();
     if (ps.absorption != PistonSpec::Absorption::None)
-      eta[b] = Gauges::surface_level(*this, body.face_x + body.disp + ps.gauge_distance) - body.gauge_zero;
+      eta[b] = Gauges::surface_level_global(*this, body.face_x + body.disp + ps.gauge_distance) - body.gauge_zero;
   }
   // The layers of a layered paddle follow their own signals and drift corrections; nothing of that holds the
   // water volume their wet part displaces, which the upper layers (wet only under the crests) bias forwards.
@@ -116,7 +118,7 @@ void State::zero_wavemaker_gauges() {
     Body& body = bodies[b];
     if (!body.piston) continue;
     const PistonSpec& ps = body.piston->spec();
-    const double level = Gauges::surface_level(*this, body.face_x + body.disp + ps.gauge_distance);
+    const double level = Gauges::surface_level_global(*this, body.face_x + body.disp + ps.gauge_distance);
     body.gauge_zero = std::isfinite(level) ? level : ps.still_water_level;
   }
 }
