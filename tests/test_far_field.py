@@ -192,3 +192,16 @@ def test_repeat_is_served_from_cache_and_failed_check_keeps_good_file(tiny_run, 
     assert sorted((root / "cache").iterdir()) == runs and log.stat().st_mtime_ns == stamp
     assert (root / "out" / "coupling.rejected.h5").is_file()
     assert read_coupling(path).metadata["schema"] == SCHEMA   # the good file is still there
+
+
+def test_diverging_solver_is_stopped_with_its_log(tmp_path):
+    """interFoam diverging shows as a collapsing time step: the runner kills it and reports the log tail,
+    instead of waiting for a run that never ends."""
+    import time as _time
+
+    from workflows.far_field import _run_solver
+    script = "echo 'Time = 12.5'; echo 'deltaT = 3e-14'; echo 'Courant Number mean: 1e9'; sleep 60"
+    start = _time.monotonic()
+    with pytest.raises(FarFieldError, match=r"diverged: its time step collapsed to 3e-14 s at t = 12\.5 s"):
+        _run_solver(["bash", "-c", script], tmp_path, dict(os.environ), end_time=100.0, progress=False)
+    assert _time.monotonic() - start < 30

@@ -1,8 +1,9 @@
 """The chamber study end to end on a tiny case: far field -> coupled SPH near field, the RANS chamber, both
 analysed against the same incident wave, results.json and the report.
 
-Tiny on purpose (T = 5 s, SPH dp = 0.33 m: three particles across the front wall, H/dp = 6; RANS and far
-field 5 cells per H; one analysis period): it asserts the pipeline and physical sanity bounds, not the
+Tiny on purpose (T = 7 s, SPH dp = 0.33 m: three particles across the front wall, H/dp = 6; RANS and far
+field 5 cells per H; two analysis periods; at T = 5 s this RANS mesh diverged, which the far-field runner
+now detects from interFoam's collapsing time step): it asserts the pipeline and physical sanity bounds, not the
 study's accuracy (`make validate` / `make study-*` at the study resolution do that). Bounds: 0.3 < K < 3
 (the RANS chamber on its default mesh measured K = 0.95 at T = 7 s); a model's harmonic and zero-crossing
 K agree within 25 %; every figure finite; the far field's incident height at the wall within 15 % of H.
@@ -17,7 +18,7 @@ import pytest
 from workflows.owc_study import ChamberSpec, coupled_chamber_scene, run_case
 from workflows.studies import QUICK, Study, report, study_cases
 
-TINY = ChamberSpec(period=5.0, dp=0.33, rans_cells_per_height=5.0, far_field_dp=0.2, analysis_periods=1.0)
+TINY = ChamberSpec(period=7.0, dp=0.33, rans_cells_per_height=5.0, far_field_dp=0.2, analysis_periods=2.0)
 
 
 @pytest.fixture(scope="module")

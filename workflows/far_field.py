@@ -64,17 +64,24 @@ def _show_progress(progress: bool) -> bool:
     return progress and sys.stderr.isatty() and os.environ.get("CI", "").lower() != "true"
 
 
-def _last_time(log: Path, offset: int) -> tuple[float | None, int]:
-    """The last `Time = ` written to `log` since byte `offset`, and the new offset."""
+def _last_time(log: Path, offset: int) -> tuple[float | None, float | None, int]:
+    """The last `Time = ` and `deltaT = ` written to `log` since byte `offset`, and the new offset."""
     with open(log, "rb") as f:
         f.seek(offset)
         chunk = f.read()
     end = chunk.rfind(b"\n") + 1  # only whole lines
-    last = None
+    last = dt = None
     for line in chunk[:end].splitlines():
         if line.startswith(b"Time = "):
             last = float(line[7:])
-    return last, offset + end
+        elif line.startswith(b"deltaT = "):
+            dt = float(line[9:])
+    return last, dt, offset + end
+
+
+# interFoam adapts deltaT to the Courant number; a step this many times below the end time means the
+# solution is diverging (velocities blowing up) and the run would never finish.
+COLLAPSED_STEP = 1e-9
 
 
 def _run_solver(args: list[str], case: Path, env: dict[str, str], end_time: float, progress: bool) -> float:
@@ -84,12 +91,19 @@ def _run_solver(args: list[str], case: Path, env: dict[str, str], end_time: floa
     with open(log, "wb") as out, tqdm(total=round(end_time, 6), unit="s", desc="interFoam",
                                       disable=not _show_progress(progress), leave=False) as bar:
         proc = subprocess.Popen(args, cwd=case, env=env, stdout=out, stderr=subprocess.STDOUT)
-        offset = 0
+        offset, t_now = 0, 0.0
         while proc.poll() is None:
             time.sleep(0.5)
-            t, offset = _last_time(log, offset)
+            t, dt, offset = _last_time(log, offset)
             if t is not None:
+                t_now = t
                 bar.update(round(t, 6) - bar.n)
+            if dt is not None and dt < COLLAPSED_STEP * end_time:
+                proc.kill()
+                proc.wait()
+                tail = log.read_text(errors="replace").splitlines()[-15:]
+                raise FarFieldError(f"{args[0]} diverged: its time step collapsed to {dt:.3g} s at t = {t_now:g} s "
+                                    f"(of {end_time:g} s); log {log}:\n" + "\n".join(tail))
     if proc.returncode != 0:
         tail = log.read_text(errors="replace").splitlines()[-15:]
         raise FarFieldError(f"{' '.join(args)} failed (exit {proc.returncode}); log {log}:\n" + "\n".join(tail))

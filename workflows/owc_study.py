@@ -80,6 +80,7 @@ def coupled_chamber_scene(spec: ChamberSpec) -> dict:
     scene = standalone_scene(g, spec.height, spec.period, dp=spec.dp)
     scene["scene"].update(type="coupled", name=f"owc_coupled_H{spec.height:g}_T{spec.period:g}_dp{spec.dp:g}")
     scene["time"]["end"] = spec.end_time
+    scene["output"]["snapshot_interval"] = spec.period / 2  # for the report's particle plots
     paddle = next(w for w in scene["wall"] if w["name"] == "paddle")
     paddle["motion"] = {"type": "piston", "theory": "coupled", "coupling_mode": spec.mode, "depth": g.depth,
                         "absorption": "long_wave", "drift_fraction": 0.05, "drift_periods": 1}
@@ -88,8 +89,9 @@ def coupled_chamber_scene(spec: ChamberSpec) -> dict:
         "flume": {"x_c": paddle["max"][0], "gauges": {"incident_front": g.x_front_outer}},
         "resolution": {"dp": spec.far_field_dp},
         "numerics": {"time_scheme": "CrankNicolson"},
-        # a steep wave in a short run: a failed far-field check is reported, not fatal, in the study
-        "checks": {"min_periods": 1, "accept": ["reflection", "mean_flux"]},
+        # the study reports the far field's incident height at the wall in every row (H_incident_far_field)
+        # and K is measured against it: a far-field check outside its tolerance is reported, not fatal
+        "checks": {"min_periods": 1, "accept": ["incident_height", "reflection", "mean_flux"]},
     }
     return scene
 

@@ -148,6 +148,43 @@ def validate_coupled_flume(out: Path) -> bool:
     return passed
 
 
+def validate_owc(out: Path) -> bool:
+    """The chamber acceptance at the study resolution: the resonance and resolution studies, then
+    |K_SPH - K_RANS| <= max(0.10, 10 %) and |phi_SPH - phi_RANS| <= 15 deg at every T (phi_out_in too where
+    well conditioned), K at T = 7 s within 5 % between the two finest SPH resolutions."""
+    from .studies import run_study
+    studies = REPO_ROOT / "runs" / "studies"
+    run_study("resonance", studies / "resonance")
+    run_study("resolution", studies / "resolution")
+    rows = json.loads((studies / "resonance" / "results.json").read_text())["cases"]
+    checks, passed = [], True
+    for T in sorted({r["T"] for r in rows}):
+        pair = {r["model"]: r for r in rows if r["T"] == T and r.get("status") == "ok"}
+        if set(pair) != {"sph", "rans"}:
+            checks.append({"T": T, "passed": False, "reason": "a model did not finish"})
+            passed = False
+            continue
+        s, r = pair["sph"], pair["rans"]
+        dk, dphi = abs(s["K"] - r["K"]), abs(s["phi_deg"] - r["phi_deg"])
+        well = s["phi_out_in_well_conditioned"] and r["phi_out_in_well_conditioned"]
+        dphi_oi = abs(s["phi_out_in_deg"] - r["phi_out_in_deg"]) if well else None
+        ok = dk <= max(0.10, 0.10 * r["K"]) and dphi <= 15 and (dphi_oi is None or dphi_oi <= 15)
+        passed &= ok
+        checks.append({"T": T, "K_sph": s["K"], "K_rans": r["K"], "dK": dk, "dphi_deg": dphi,
+                       "dphi_out_in_deg": dphi_oi, "passed": ok})
+    res = json.loads((studies / "resolution" / "results.json").read_text())["cases"]
+    sph = sorted((r for r in res if r["model"] == "sph" and r.get("status") == "ok"), key=lambda r: r["dp"])
+    conv = abs(sph[0]["K"] / sph[1]["K"] - 1) if len(sph) >= 2 else None
+    passed &= conv is not None and conv <= 0.05
+    (out / "owc.json").write_text(json.dumps({
+        "case": "owc", "criteria": "|dK| <= max(0.10, 10 %), |dphi| <= 15 deg per T; K(T = 7 s) within 5 % between "
+        "the two finest SPH resolutions; (free-decay natural period: not built for the SPH yet)",
+        "passed": passed, "per_period": checks, "K_change_finest_two_sph": conv}, indent=1))
+    print(f"owc: {sum(c['passed'] for c in checks)}/{len(checks)} periods within tolerance, K change between the two "
+          f"finest SPH resolutions {conv} -> {'passed' if passed else 'FAILED'}")
+    return passed
+
+
 def validate_far_field(out: Path) -> bool:
     from . import far_field
     return bool(far_field.validate(out / "far_field.json")["passed"])
@@ -155,7 +192,7 @@ def validate_far_field(out: Path) -> bool:
 
 CASES = {"dam_break": validate_dam_break, "still_tank": validate_still_tank, "wave_flume": validate_wave_flume,
          "wave_reflection": validate_wave_reflection, "far_field": validate_far_field,
-         "coupled_flume": validate_coupled_flume}
+         "coupled_flume": validate_coupled_flume, "owc": validate_owc}
 
 
 def validate(out: Path, which: list[str]) -> int:

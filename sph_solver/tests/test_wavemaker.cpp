@@ -101,9 +101,16 @@ TEST(Wavemaker, AConstantGaugeOffsetDoesNotWalkThePaddle) {
   PistonWavemaker p(s);
   double t = 0;
   const double dt = 0.01;
-  for (int i = 0; i < 20000; ++i, t += dt) p.begin_step(t, dt, -0.05);
-  // Without the high-pass the paddle would have walked sqrt(g/h) 0.05 t = 9.9 m by t = 200 s.
-  EXPECT_LT(std::abs(p.position_at(t)), 0.05 * std::sqrt(9.81 / 10) * 7 * 1.01);
+  double worst = 0;
+  for (int i = 0; i < 40000; ++i, t += dt) {
+    p.begin_step(t, dt, -0.05);
+    worst = std::max(worst, std::abs(p.position_at(t)));
+  }
+  // Without the high-pass the paddle would have walked sqrt(g/h) 0.05 t = 20 m by t = 400 s. The trend
+  // filter's step response integrates to zero: the paddle moves at most G 0.05 (2T) / e and comes back.
+  const double G = std::sqrt(9.81 / 10);
+  EXPECT_LT(worst, G * 0.05 * 14 / std::exp(1.0) * 1.05);
+  EXPECT_LT(std::abs(p.position_at(t)), 1e-3);
   EXPECT_LT(std::abs(p.velocity()), 1e-6);
 }
 
@@ -112,12 +119,11 @@ TEST(Wavemaker, DriftCorrectionPullsThePaddleBack) {
   s.absorption = PistonSpec::Absorption::LongWave;
   s.height = 1e-6;  // practically no wave: only the corrections move the paddle
   PistonWavemaker p(s);
-  // A gauge error growing steadily (a set-up building in front of the paddle) leaks through the
-  // absorption's high-pass as a steady push; the drift correction must bound the walk.
+  // A steady push on the paddle (here added as the caller's extra velocity: whatever the band-pass lets
+  // through, or a layered paddle's volume correction); the drift correction must bound the walk.
   double t = 0;
-  const double dt = 0.01;
-  for (int i = 0; i < 100000; ++i, t += dt) p.begin_step(t, dt, -0.001 * t);
-  const double push = std::sqrt(9.81 / 10) * 0.001 * 7;  // the high-pass lags a ramp by one period
+  const double dt = 0.01, push = 0.007;
+  for (int i = 0; i < 100000; ++i, t += dt) p.begin_step(t, dt, 0.0, push);
   EXPECT_NEAR(p.velocity(), 0, 0.05 * push);  // the drift term has come to balance the push
   EXPECT_LT(std::abs(p.position_at(t)), push * 3 * 7 * 1.2);
 }

@@ -145,10 +145,11 @@ void PistonWavemaker::begin_step(double t, double dt, double eta_measured, doubl
                             : std::sqrt(spec_.gravity / spec_.depth);
     // The gauge moves with the paddle: its distance from the paddle's mean position changes with x_.
     const double error = target_elevation(t, spec_.gauge_distance + x_) - eta_measured;
-    const double period = std::max(spec_.period, 1e-9);
+    const double period = std::max(spec_.period, 1e-9), a = std::min(1.0, dt / (2 * period));
     error_lp_ += (error - error_lp_) * std::min(1.0, dt * 40 / period);
-    error_mean_ += (error_lp_ - error_mean_) * std::min(1.0, dt / period);
-    correction_ = gain * (error_lp_ - error_mean_);
+    error_mean_ += (error_lp_ - error_mean_) * a;
+    error_mean2_ += (error_mean_ - error_mean2_) * a;
+    correction_ = gain * (error_lp_ - (2 * error_mean_ - error_mean2_));
     u += correction_;
   }
   // Drift correction: a running mean over drift_periods; beyond drift_fraction of the stroke it is pulled
@@ -166,6 +167,7 @@ void PistonWavemaker::restore(const State& s) {
   t_ = s.t; x_ = s.x; u_ = s.u; mean_ = s.mean; correction_ = s.correction; drift_ = s.drift;
   error_mean_ = s.error_mean;
   error_lp_ = s.error_lp;
+  error_mean2_ = s.error_mean2;
   signal_mean_ = s.signal_mean;
 }
 

@@ -14,12 +14,13 @@
 //  - active absorption (Schaffer & Klopman 2000 in its long-wave form, as in SPHyCE/Didier et al. 2016):
 //    u_corr = G (eta_target - eta_measured) at a gauge moving with the paddle, G = sqrt(g/h), or the exact
 //    linear piston gain w/m1 at the wave frequency;
-//    The gain acts on the error band-passed around the wave frequency: minus its running mean over one period
-//    (a mean set-up in front of a reflecting structure, or a gauge offset, is not a wave to absorb and would
-//    otherwise walk the paddle away at G times the offset) and low-passed over T/40 (the gauge at the paddle
-//    reads splashes step to step; fed back at gain G they jerk the paddle, which splashes more). The two
-//    first-order filters' phase shifts cancel at the wave frequency (+9 and -9 degrees), their gains cost
-//    2.4 %;
+//    The gain acts on the error band-passed around the wave frequency. High-pass: minus its trend, tracked by
+//    double exponential smoothing over 2T (2 m1 - m2 of two cascaded running means), which follows an offset
+//    and a ramp without lag: a mean set-up or a slowly rising mean level at the gauge (measured in SPH wave
+//    runs, and not water the paddle can absorb) would otherwise walk the paddle away, G T times its rate of
+//    rise with a one-pole filter. Low-pass over T/40: the gauge at the paddle reads splashes step to step;
+//    fed back at gain G they jerk the paddle, which splashes more. At the wave frequency the phase shifts
+//    cancel (+9.1 and -9.0 degrees) and the gains cost 1.8 %;
 //  - drift correction pulling the paddle's running mean back to zero, and an acceleration limit.
 // The paddle velocity is decided once per time step from the gauge reading at the start of the step.
 #include <memory>
@@ -81,8 +82,10 @@ class PistonWavemaker {
   const PistonSpec& spec() const { return spec_; }
 
   // State for checkpoints and logs.
-  struct State { double t, x, u, mean, correction, drift, error_mean, error_lp, signal_mean; };
-  State state() const { return {t_, x_, u_, mean_, correction_, drift_, error_mean_, error_lp_, signal_mean_}; }
+  struct State { double t, x, u, mean, correction, drift, error_mean, error_lp, signal_mean, error_mean2; };
+  State state() const {
+    return {t_, x_, u_, mean_, correction_, drift_, error_mean_, error_lp_, signal_mean_, error_mean2_};
+  }
   void restore(const State& s);
 
  private:
@@ -92,7 +95,7 @@ class PistonWavemaker {
   PistonSpec spec_;
   double coupled_velocity(double t) const;
   double omega_ = 0, k_ = 0, m1_ = 1, stroke_ = 0, second_ = 0, transfer_ = 1;
-  double t_ = 0, x_ = 0, u_ = 0, mean_ = 0, correction_ = 0, drift_ = 0, error_mean_ = 0, error_lp_ = 0, signal_mean_ = 0;
+  double t_ = 0, x_ = 0, u_ = 0, mean_ = 0, correction_ = 0, drift_ = 0, error_mean_ = 0, error_lp_ = 0, signal_mean_ = 0, error_mean2_ = 0;
 };
 
 }  // namespace sph
