@@ -105,8 +105,8 @@ def test_scene_errors_are_named_before_any_run():
     with pytest.raises(SceneError, match=r"needs a \[far_field\] table"):
         plan_coupled(s)
     s = quick_scene()
-    s["far_field"]["flume"]["gauges"] = {"eta_1L": 70.0}
-    with pytest.raises(SceneError, match=r"far_field\.flume\.gauges\.eta_1L clashes"):
+    s["far_field"]["flume"]["gauges"] = {"eta_0.5L": 70.0}
+    with pytest.raises(SceneError, match=r"far_field\.flume\.gauges\.eta_0\.5L clashes"):
         plan_coupled(s)
 
 

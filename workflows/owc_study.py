@@ -12,7 +12,8 @@ and, as a second figure, from zero-crossing heights; `phi_deg`, the lag of eta_i
 wave; `phi_out_in_deg`, the lag of eta_in behind eta_out, flagged ill-conditioned where |eta_out| < 0.2
 of the incident amplitude (a node of the partial standing wave in front of the chamber); the incident
 height and reflection coefficient separated from the model's own three reflection gauges (a check:
-OPENFOAM_NOTES.md explains why it can differ in the RANS chamber run); wall force peaks.
+OPENFOAM_NOTES.md explains why it can differ in the RANS chamber run); wall force peaks (low-passed at
+4/T, and raw).
 """
 from __future__ import annotations
 
@@ -25,8 +26,8 @@ from typing import Any
 import h5py
 import numpy as np
 
-from .analysis import (fit_harmonics, phase_lag_from_fits, separate_mansard_funke, wavenumber,
-                       zero_crossing_heights)
+from .analysis import (fit_harmonics, lowpass_zero_phase, phase_lag_from_fits, separate_mansard_funke,
+                       wavenumber, zero_crossing_heights)
 from .chamber import ChamberGeometry, chamber_geometry, foam_case_config, standalone_scene
 from .coupled import run_stages
 from .owc_rans import run_owc_rans
@@ -133,9 +134,15 @@ def chamber_metrics(s: ModelSeries, incident_t: np.ndarray, incident_eta: np.nda
     sep = separate_mansard_funke(s.t, [np.nan_to_num(e) for e in s.eta_reflection], s.x_reflection, depth,
                                  period, window=inc.window)
     a_inc = float(inc.amplitudes[0])
-    sel = (s.t >= inc.window[0]) & (s.t <= inc.window[1])
-    peaks = {f"{name}_{kind}": float(fn(f[sel])) for name, f in (("force_front", s.force_front), ("force_back", s.force_back))
-             for kind, fn in (("max", np.nanmax), ("min", np.nanmin))}
+    # Wall-force peaks of the signal low-passed at 4/T (zero phase): the SPH wall force carries the weakly
+    # compressible model's acoustic noise, several times the wave load; raw peaks are kept beside them.
+    peaks: dict[str, float] = {}
+    for name, f in (("force_front", s.force_front), ("force_back", s.force_back)):
+        tf, ff = _finite(s.t, f)
+        tu, lp = lowpass_zero_phase(tf, ff, 4.0 / period)
+        sel, sel_u = (tf >= inc.window[0]) & (tf <= inc.window[1]), (tu >= inc.window[0]) & (tu <= inc.window[1])
+        peaks.update({f"{name}_max": float(lp[sel_u].max()), f"{name}_min": float(lp[sel_u].min()),
+                      f"{name}_raw_max": float(ff[sel].max()), f"{name}_raw_min": float(ff[sel].min())})
     return {
         "K": inside.height / inc.height,
         "K_zero_crossing": zc_in.H_mean / zc_inc.H_mean,

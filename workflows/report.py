@@ -93,8 +93,8 @@ def plot_timeseries(sph_gauges: Path, rans_series: Path, coupling: Path, window:
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
     with h5py.File(sph_gauges, "r") as s, h5py.File(rans_series, "r") as r, h5py.File(coupling, "r") as c:
         axes[0].plot(c["t"][()], c["gauges"]["incident_front"]["eta"][()], "k:", lw=1, label="incident (far field)")
-        for ax, name, rname in ((axes[0], "eta_in", "eta_in"), (axes[1], "eta_out", "eta_out"),
-                                (axes[2], "force_front_wall", "force_front")):
+        for ax, name, rname in ((axes[0], "eta_in", "eta/eta_in"), (axes[1], "eta_out", "eta/eta_out"),
+                                (axes[2], "force_front_wall", "force/front_wall")):
             ax.plot(s[name]["t"][()], s[name]["value"][()], label="SPH")
             ax.plot(r["t"][()], r[rname][()], "--", label="RANS")
             ax.set_ylabel(name + (" (N/m)" if "force" in name else " (m)"))

@@ -126,6 +126,7 @@ def _mpi_world():
 
 
 def report(study: Study, out: Path, rows: list[dict]) -> Path:
+    out.mkdir(parents=True, exist_ok=True)
     ok = [r for r in rows if r.get("status") == "ok"]
     plots: list[tuple[str, Path]] = []
     if study.name == "resonance" and ok:
