@@ -19,7 +19,7 @@ from typing import Any
 
 import tomli_w
 
-from foam_cases.owc_chamber import REQUIRED_GAUGES, ChamberCase, ChamberCaseError
+from foam_cases.owc_chamber import REQUIRED_GAUGES, ChamberCase, ChamberCaseError, ChamberShape
 from foam_cases.wave_flume import choose_theory, wavelength
 
 from . import REPO_ROOT
@@ -42,7 +42,7 @@ class GeometryError(ValueError):
 
 
 @dataclass(frozen=True)
-class ChamberGeometry:
+class ChamberGeometry(ChamberShape):
     x_back: float                     # x of the back wall's face (the end of the water)
     gauges: dict[str, float]          # free-surface gauge name -> x
     depth: float = 10.0               # still-water depth h over the flat bed
@@ -78,22 +78,6 @@ class ChamberGeometry:
             if self.gauges[name] >= self.x_front_outer:
                 raise GeometryError(f"gauges.{name} = {self.gauges[name]} m is not seaward of the front wall "
                                     f"(x < {self.x_front_outer:.3f} m)")
-
-    @property
-    def x_front_inner(self) -> float:
-        return self.x_back - self.chamber_length
-
-    @property
-    def x_front_outer(self) -> float:
-        return self.x_front_inner - self.wall_thickness
-
-    @property
-    def z_lip(self) -> float:
-        return self.depth - self.draft
-
-    @property
-    def z_wall_top(self) -> float:
-        return self.depth + self.wall_top
 
     def front_wall_box(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """(x, z) of the front wall's lower-seaward and upper-chamber corners: the one shape both models use."""

@@ -24,8 +24,36 @@ class ChamberCaseError(ValueError):
     """A chamber-case value is missing, of the wrong type or geometrically impossible."""
 
 
+class ChamberShape:
+    """The front wall's faces and heights from the chamber's dimensions, for every description of the chamber
+    (the RANS case here, workflows.chamber.ChamberGeometry for both models): x_back, chamber_length,
+    wall_thickness, depth, draft, wall_top."""
+    x_back: float
+    chamber_length: float
+    wall_thickness: float
+    depth: float
+    draft: float
+    wall_top: float
+
+    @property
+    def x_front_inner(self) -> float:
+        return self.x_back - self.chamber_length
+
+    @property
+    def x_front_outer(self) -> float:
+        return self.x_front_inner - self.wall_thickness
+
+    @property
+    def z_lip(self) -> float:
+        return self.depth - self.draft
+
+    @property
+    def z_wall_top(self) -> float:
+        return self.depth + self.wall_top
+
+
 @dataclass(frozen=True)
-class ChamberCase:
+class ChamberCase(ChamberShape):
     """One RANS chamber run. `height` sizes the free-surface mesh even in free decay (no waves)."""
     # wave (ignored in free decay except for the mesh)
     height: float
@@ -52,22 +80,6 @@ class ChamberCase:
     # free decay: no waves, the inlet only absorbs, the chamber level starts displaced by this (m)
     free_decay: float | None = None
     numerics: Numerics = field(default=DEFAULT_NUMERICS)
-
-    @property
-    def x_front_inner(self) -> float:
-        return self.x_back - self.chamber_length
-
-    @property
-    def x_front_outer(self) -> float:
-        return self.x_front_inner - self.wall_thickness
-
-    @property
-    def z_lip(self) -> float:
-        return self.depth - self.draft
-
-    @property
-    def z_wall_top(self) -> float:
-        return self.depth + self.wall_top
 
     @property
     def wavelength(self) -> float:
