@@ -118,7 +118,8 @@ def plot_snapshot(particles_dir: Path, path: Path, at: float | None = None) -> P
         x, z, pr, kind = f["x"][()], f["z"][()], f["pressure"][()], f["kind"][()]
     fig, ax = plt.subplots(figsize=(10, 3))
     fluid = kind == 0
-    sc = ax.scatter(x[fluid], z[fluid], c=pr[fluid] / 1e3, s=1, cmap="viridis")
+    lo, hi = np.percentile(pr[fluid] / 1e3, [2, 98])  # the colour range of the bulk, not of a few outliers
+    sc = ax.scatter(x[fluid], z[fluid], c=pr[fluid] / 1e3, s=1, cmap="viridis", vmin=lo, vmax=hi)
     ax.scatter(x[~fluid], z[~fluid], c="0.4", s=1)
     fig.colorbar(sc, ax=ax, label="p (kPa)")
     ax.set(aspect="equal", xlabel="x (m)", ylabel="z (m)", title=f"SPH particles at t = {times[i]:.2f} s")
