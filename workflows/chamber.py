@@ -19,7 +19,7 @@ from typing import Any
 
 import tomli_w
 
-from foam_cases.owc_chamber import REQUIRED_GAUGES, ChamberCase, ChamberCaseError, ChamberShape
+from foam_cases.owc_chamber import ChamberCase, ChamberCaseError, ChamberShape
 from foam_cases.wave_flume import choose_theory, wavelength
 
 from . import REPO_ROOT
@@ -63,15 +63,9 @@ class ChamberGeometry(ChamberShape):
         if self.x_front_outer <= 0:
             raise GeometryError(f"x_back = {self.x_back} m leaves no water in front of the chamber: need x_back > "
                                 f"chamber_length + wall_thickness = {self.chamber_length + self.wall_thickness} m")
-        missing = [g for g in REQUIRED_GAUGES if g not in self.gauges]
-        if missing:
-            raise GeometryError(f"gauges: missing {', '.join(missing)}")
-        for name, x in self.gauges.items():
-            if not 0.0 < x < self.x_back:
-                raise GeometryError(f"gauges.{name} = {x} m is outside the water (0, {self.x_back:.3f}) m")
-            if self.x_front_outer <= x <= self.x_front_inner:
-                raise GeometryError(f"gauges.{name} = {x} m is inside the front wall "
-                                    f"[{self.x_front_outer:.3f}, {self.x_front_inner:.3f}] m")
+        problem = self.gauge_problem(self.gauges)
+        if problem:
+            raise GeometryError(problem)
         if not self.x_front_inner < self.gauges["eta_in"]:
             raise GeometryError(f"gauges.eta_in = {self.gauges['eta_in']} m is not inside the chamber")
         for name in ("eta_out", "eta_r1", "eta_r2", "eta_r3"):

@@ -25,7 +25,7 @@ import h5py
 import numpy as np
 import tomli_w
 
-from .analysis import fit_harmonics, phase_lag_from_fits, wavenumber, wrap_phase_deg
+from .analysis import fit_harmonics, group_velocity, phase_lag_from_fits, wavenumber, wrap_phase_deg
 from .far_field import cache_root, run_far_field
 from .far_field_scene import SceneError, plan
 from .sph_run import SphResult, SphRunError, run_sph
@@ -177,10 +177,7 @@ class GaugeComparison:
 
 def _settled_from(p: CoupledPlan, x_ff: float) -> float:
     """When the far field's ramped wave has passed x (from its inlet) and one more period."""
-    k = float(wavenumber(2 * np.pi / p.period, p.depth))
-    kh = k * p.depth
-    cg = 0.5 * (1 + 2 * kh / np.sinh(2 * kh)) * (2 * np.pi / p.period) / k
-    return p.ramp_time + x_ff / cg + p.period
+    return p.ramp_time + x_ff / group_velocity(p.period, p.depth) + p.period
 
 
 def compare(p: CoupledPlan, coupling: Path, gauges_h5: Path) -> dict:
@@ -217,7 +214,7 @@ def compare(p: CoupledPlan, coupling: Path, gauges_h5: Path) -> dict:
         kh = k * p.depth
         stroke = p.height * (np.sinh(2 * kh) + 2 * kh) / (2 * (np.cosh(2 * kh) - 1))  # H / m1 (Biesel)
         paddle_mean = float(np.mean(x_p[sel]))
-    return {"gauges": [r.__dict__ for r in rows], "paddle_mean_m": paddle_mean, "stroke_m": float(stroke),
+    return {"x_c": x_c, "gauges": [r.__dict__ for r in rows], "paddle_mean_m": paddle_mean, "stroke_m": float(stroke),
             "paddle_mean_over_stroke": paddle_mean / float(stroke),
             "mean_level_change_over_depth": max(abs(r.mean_sph) for r in rows) / p.depth}
 
@@ -272,10 +269,8 @@ def run_coupled(scene: dict, out_dir: Path, progress: bool, threads: int | None 
     """A coupled flume: the stages, then SPH against the far field at its gauges; returns results.json."""
     st = run_stages(scene, out_dir, progress, threads, source)
     p, summary = st.plan, st.sph_summary
-    with h5py.File(st.coupling, "r") as f:
-        x_c = float(f.attrs["x_c"])
     results = {"scene": p.name, "mode": p.mode, "wave": {"H": p.height, "T": p.period, "depth": p.depth},
-               "x_c": x_c, "far_field": str(st.far_field_dir), "near_field": str(st.sph_dir),
+               "far_field": str(st.far_field_dir), "near_field": str(st.sph_dir),
                "sph_cached": st.sph_cached,
                "sph_summary": {k: summary.get(k) for k in ("status", "particles", "steps", "sim_time_s",
                                                            "wall_time_s", "particle_steps_per_s", "threads")},

@@ -119,6 +119,20 @@ def _utility(foam: OpenFOAM, env: dict[str, str], args: list[str], case: Path) -
         raise FarFieldError(f"{args[0]} failed (exit {result.returncode}) in {case}; log {log}:\n" + "\n".join(tail))
 
 
+def run_interfoam(foam: OpenFOAM, case: Path, end_time: float, ranks: int, progress: bool) -> float:
+    """blockMesh, setFields, decomposePar when ranks > 1, then interFoam to end_time, in a built case;
+    returns the solver's wall seconds. A failing utility or a diverging solver raises FarFieldError."""
+    env = dict(foam.env, PWD=str(case))  # OpenFOAM warns on every message when PWD is not the case
+    _utility(foam, env, ["blockMesh"], case)
+    _utility(foam, env, ["setFields"], case)
+    if ranks > 1:
+        _utility(foam, env, ["decomposePar", "-force"], case)
+        solver = find_mpi().command(ranks, ["interFoam", "-parallel"])
+    else:
+        solver = ["interFoam"]
+    return _run_solver(solver, case, env, end_time, progress)
+
+
 def simulate(p: FarFieldPlan, foam: OpenFOAM, progress: bool) -> Path:
     """The run folder for `p`: from the cache, or built and run into a temporary name then renamed."""
     run_dir = cache_root() / f"far_field-{case_hash(p, foam)}"
@@ -130,16 +144,8 @@ def simulate(p: FarFieldPlan, foam: OpenFOAM, progress: bool) -> Path:
     tmp.mkdir()
     case = tmp / "case"
     build_case(p.flume, case)
-    env = dict(foam.env, PWD=str(case))  # OpenFOAM warns on every message when PWD is not the case
-    _utility(foam, env, ["blockMesh"], case)
-    _utility(foam, env, ["setFields"], case)
     ranks = p.flume.numerics.ranks
-    if ranks > 1:
-        _utility(foam, env, ["decomposePar", "-force"], case)
-        solver = find_mpi().command(ranks, ["interFoam", "-parallel"])
-    else:
-        solver = ["interFoam"]
-    wall = _run_solver(solver, case, env, p.flume.end_time, progress)
+    wall = run_interfoam(foam, case, p.flume.end_time, ranks, progress)
     cells = p.flume.mesh().cells
     (tmp / "run.json").write_text(json.dumps({
         "wall_time_s": wall, "cells": cells, "ranks": ranks, "openfoam_version": foam.version,

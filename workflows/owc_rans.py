@@ -22,8 +22,8 @@ from coupling.foam_output import read_gauges
 from foam_cases.owc_chamber import (FORCE_PATCHES, ChamberCase, ChamberLayout, build_case, check_case, read_forces,
                                     template_files)
 
-from .far_field import FarFieldError, _run_solver, _utility, cache_root
-from .toolchain import OpenFOAM, find_mpi, find_openfoam
+from .far_field import FarFieldError, cache_root, run_interfoam
+from .toolchain import OpenFOAM, find_openfoam
 
 __all__ = ["FreeDecayFit", "OWCRansError", "OWCRansSeries", "case_hash", "fit_free_decay", "read_series", "run_owc_rans"]
 
@@ -101,17 +101,8 @@ def simulate(case: ChamberCase, foam: OpenFOAM, progress: bool) -> Path:
     tmp.mkdir()
     case_dir = tmp / "case"
     layout = build_case(case, case_dir)
-    env = dict(foam.env, PWD=str(case_dir))  # OpenFOAM warns on every message when PWD is not the case
     try:
-        _utility(foam, env, ["blockMesh"], case_dir)
-        _utility(foam, env, ["setFields"], case_dir)
-        ranks = case.numerics.ranks
-        if ranks > 1:
-            _utility(foam, env, ["decomposePar", "-force"], case_dir)
-            solver = find_mpi().command(ranks, ["interFoam", "-parallel"])
-        else:
-            solver = ["interFoam"]
-        wall = _run_solver(solver, case_dir, env, case.end_time, progress)
+        wall = run_interfoam(foam, case_dir, case.end_time, case.numerics.ranks, progress)
     except FarFieldError as exc:
         raise OWCRansError(str(exc)) from None
     for proc_dir in case_dir.glob("processor*"):

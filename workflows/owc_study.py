@@ -26,8 +26,8 @@ from typing import Any
 import h5py
 import numpy as np
 
-from .analysis import (fit_harmonics, lowpass_zero_phase, phase_lag_from_fits, separate_mansard_funke,
-                       wavenumber, zero_crossing_heights)
+from .analysis import (fit_harmonics, group_velocity, lowpass_zero_phase, phase_lag_from_fits,
+                       separate_mansard_funke, zero_crossing_heights)
 from .chamber import ChamberGeometry, chamber_geometry, foam_case_config, standalone_scene
 from .coupled import run_stages
 from .owc_rans import run_owc_rans
@@ -55,18 +55,10 @@ class ChamberSpec:
     def chamber(self) -> ChamberGeometry:
         return chamber_geometry(self.period, flume_wavelengths=FLUME_WAVELENGTHS, **self.geometry)
 
-    @property
-    def wavelength(self) -> float:
-        return 2 * np.pi / float(wavenumber(2 * np.pi / self.period, self.chamber().depth))
-
     def window(self) -> tuple[float, float]:
         """From the time the ramped incident wave has reached the front wall and the chamber settled."""
         g = self.chamber()
-        omega = 2 * np.pi / self.period
-        k = float(wavenumber(omega, g.depth))
-        kh = k * g.depth
-        cg = 0.5 * (1 + 2 * kh / np.sinh(2 * kh)) * omega / k
-        t0 = 2 * self.period + g.x_front_outer / cg + SETTLE_PERIODS * self.period
+        t0 = 2 * self.period + g.x_front_outer / group_velocity(self.period, g.depth) + SETTLE_PERIODS * self.period
         return t0, t0 + self.analysis_periods * self.period
 
     @property

@@ -51,6 +51,20 @@ class ChamberShape:
     def z_wall_top(self) -> float:
         return self.depth + self.wall_top
 
+    def gauge_problem(self, gauges: dict[str, float]) -> str | None:
+        """What is wrong with a gauge layout (a required gauge missing, one outside the water or inside the
+        front wall), or None: the one check of every description of the chamber."""
+        missing = [g for g in REQUIRED_GAUGES if g not in gauges]
+        if missing:
+            return f"gauges: missing {', '.join(missing)} (the analysis needs {', '.join(REQUIRED_GAUGES)})"
+        for name, x in gauges.items():
+            if not 0.0 < x < self.x_back:
+                return f"gauges.{name} = {x} m is outside the water (0, {self.x_back:.3f}) m"
+            if self.x_front_outer <= x <= self.x_front_inner:
+                return (f"gauges.{name} = {x} m is inside the front wall "
+                        f"[{self.x_front_outer:.3f}, {self.x_front_inner:.3f}] m")
+        return None
+
 
 @dataclass(frozen=True)
 class ChamberCase(ChamberShape):
@@ -163,15 +177,9 @@ def check_case(cfg: ChamberCase) -> None:
                                f"wall_thickness = {cfg.wall_thickness} m: set dx_near <= wall_thickness")
     if cfg.interval > cfg.period / 50.0 + 1e-12:
         _fail("sample_interval", cfg.sample_interval, f"<= T/50 = {cfg.period / 50:.4g} s")
-    missing = [g for g in REQUIRED_GAUGES if g not in cfg.gauges]
-    if missing:
-        raise ChamberCaseError(f"gauges: missing {', '.join(missing)} (the analysis needs {', '.join(REQUIRED_GAUGES)})")
-    for name, x in cfg.gauges.items():
-        if not 0.0 < x < cfg.x_back:
-            raise ChamberCaseError(f"gauges.{name} = {x} m is outside the flume (0, {cfg.x_back:.3f}) m")
-        if cfg.x_front_outer <= x <= cfg.x_front_inner:
-            raise ChamberCaseError(f"gauges.{name} = {x} m is inside the front wall "
-                                   f"[{cfg.x_front_outer:.3f}, {cfg.x_front_inner:.3f}] m")
+    problem = cfg.gauge_problem(cfg.gauges)
+    if problem:
+        raise ChamberCaseError(problem)
     if cfg.free_decay is None:
         if cfg.height / cfg.depth > 0.78:
             raise ChamberCaseError(f"height = {cfg.height} m breaks in depth {cfg.depth} m (H/h > 0.78)")

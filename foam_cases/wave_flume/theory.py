@@ -4,8 +4,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-# g and the wavelength are re-exported: the flume uses the project's one dispersion solver.
-from workflows.analysis.dispersion import G, wavelength
+# g, the wavelength and the group velocity are re-exported: the flume uses the project's one dispersion solver.
+from workflows.analysis.dispersion import G, group_velocity, wavelength
 from workflows.analysis.dispersion import wavenumber as wavenumber_of_omega
 
 # Wave models of OpenFOAM v1912's waveModels library that the flume template can drive.
@@ -24,13 +24,6 @@ STEEPNESS_STOKES_I = 0.006
 def wavenumber(period: float, depth: float) -> float:
     """Linear-dispersion wavenumber (rad/m) of period T (s) in depth h (m): the flume's wave is given by T."""
     return float(wavenumber_of_omega(2.0 * math.pi / period, depth, G))
-
-
-def group_velocity(period: float, depth: float) -> float:
-    k = wavenumber(period, depth)
-    kh = k * depth
-    c = 2.0 * math.pi / period / k
-    return 0.5 * c * (1.0 + 2.0 * kh / math.sinh(2.0 * kh))
 
 
 @dataclass(frozen=True)

@@ -47,3 +47,12 @@ def wavelength(period: ArrayLike, depth: ArrayLike, g: float = G) -> float | np.
     """Wavelength L = 2π/k (m) of a linear wave of period T (s) in depth h (m)."""
     period_a = _positive_finite(period, "period")
     return 2.0 * np.pi / wavenumber(2.0 * np.pi / period_a, depth, g)
+
+
+def group_velocity(period: ArrayLike, depth: ArrayLike, g: float = G) -> float | np.ndarray:
+    """Group velocity c_g = c/2 (1 + 2kh/sinh 2kh) (m/s) of a linear wave of period T (s) in depth h (m)."""
+    omega = 2.0 * np.pi / _positive_finite(period, "period")
+    k = wavenumber(omega, depth, g)
+    kh = k * np.asarray(depth, dtype=float)
+    cg = 0.5 * omega / k * (1.0 + 2.0 * kh / np.sinh(2.0 * kh))
+    return float(cg) if np.ndim(cg) == 0 else cg

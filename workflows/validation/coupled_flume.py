@@ -4,28 +4,19 @@ fractions of L (damping strength scaled with 1/T), and the run long enough for t
 from __future__ import annotations
 
 import copy
-import numpy as np
 
 from .. import REPO_ROOT, scene_file
-from ..analysis import wavenumber
+from ..analysis import group_velocity, wavelength
 
 SCENE = REPO_ROOT / "scenes" / "coupled_flume.toml"
 BASE_PERIOD = 7.0
-
-
-def _group_velocity(period: float, depth: float) -> tuple[float, float]:
-    omega = 2 * np.pi / period
-    k = float(wavenumber(omega, depth))
-    kh = k * depth
-    return 2 * np.pi / k, 0.5 * (1 + 2 * kh / np.sinh(2 * kh)) * omega / k
 
 
 def scene_for(period: float, mode: str = "flux_piston", transfer_correction: bool = True,
               dp: float | None = None, settled_periods: float = 4.0) -> dict:
     base = scene_file.load(SCENE)
     depth = float(base["far_field"]["wave"]["depth"])
-    L0, _ = _group_velocity(BASE_PERIOD, depth)
-    L, cg = _group_velocity(period, depth)
+    L0, L, cg = wavelength(BASE_PERIOD, depth), wavelength(period, depth), group_velocity(period, depth)
     s = copy.deepcopy(base)
     f = L / L0
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..analysis import fit_harmonics, wavenumber
+from ..analysis import fit_harmonics, group_velocity, wavenumber
 
 
 @dataclass(frozen=True)
@@ -45,8 +45,7 @@ def analyse(gauges_h5: Path, height: float, period: float, depth: float, ramp_pe
     omega = 2 * np.pi / period
     k = float(wavenumber(omega, depth))
     L = 2 * np.pi / k
-    kh = k * depth
-    cg = 0.5 * (1 + 2 * kh / np.sinh(2 * kh)) * omega / k
+    cg = group_velocity(period, depth)
     out: list[GaugeHeight] = []
     with h5py.File(gauges_h5, "r") as f:
         for name, grp in f.items():
