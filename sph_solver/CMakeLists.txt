@@ -46,6 +46,7 @@ add_library(sph_core
   src/sph/gauges/gauges.cpp
   src/sph/sim/state.cpp
   src/sph/sim/simulation.cpp
+  src/sph/sim/diagnostics.cpp
   src/sph/integrators/integrator.cpp
   src/sph/parallel/communicator.cpp
   src/sph/parallel/slab_decomposition.cpp

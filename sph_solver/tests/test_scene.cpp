@@ -126,3 +126,25 @@ TEST(Scene, FluidSurfaceSetsTheHydrostaticStart) {
   }
   EXPECT_TRUE(mentions(error_of(kBase, {"fluid[0].surface=\"high\""}), "fluid[0].surface: expected a number"));
 }
+
+// A jittered start moves every lattice point by at most jitter * dp per axis, the same way on every call,
+// and keeps the particle count; out-of-range jitter is refused.
+TEST(Scene, JitterDisplacesTheLatticeReproducibly) {
+  const Scene plain = parse_scene(kBase, "test.toml");
+  const Scene shaken = parse_scene(kBase, "test.toml", {"fluid[0].jitter=0.1"});
+  const BuiltParticles a = build_particles(plain), b = build_particles(shaken), c = build_particles(shaken);
+  ASSERT_EQ(a.n_fluid, b.n_fluid);
+  double largest = 0, moved = 0;
+  for (std::size_t i = 0; i < a.particles.size(); ++i) {
+    if (a.particles.kind[i] != Kind::Fluid) continue;
+    const double dx = std::abs(b.particles.x[i] - a.particles.x[i]), dz = std::abs(b.particles.z[i] - a.particles.z[i]);
+    largest = std::max({largest, dx, dz});
+    moved += dx > 1e-9 || dz > 1e-9;
+    EXPECT_EQ(b.particles.x[i], c.particles.x[i]);
+    EXPECT_EQ(b.particles.z[i], c.particles.z[i]);
+  }
+  EXPECT_LE(largest, 0.1 * 0.05 + 1e-9);
+  EXPECT_GT(largest, 0.08 * 0.05);  // the range is used, not a token shift
+  EXPECT_EQ(moved, static_cast<double>(a.n_fluid));
+  EXPECT_TRUE(mentions(error_of(kBase, {"fluid[0].jitter=0.8"}), "fluid[0].jitter"));
+}

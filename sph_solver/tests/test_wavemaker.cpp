@@ -67,6 +67,27 @@ TEST(Wavemaker, WarnsOutsideTheTheorysRange) {
   EXPECT_FALSE(PistonWavemaker(s).warnings().empty());
 }
 
+// Steeper than Miche's limit is refused with the largest height that would be accepted; at that height
+// the wave is accepted (with the near-breaking warning).
+TEST(Wavemaker, RefusesWavesSteeperThanTheBreakingLimit) {
+  PistonSpec s = flume(PistonSpec::Theory::Biesel);
+  const PistonWavemaker ok(s);
+  EXPECT_TRUE(ok.refusal().empty());
+  const double L = 2 * M_PI / ok.wavenumber();
+  const double h_max = 0.142 * std::tanh(ok.wavenumber() * s.depth) * L;
+  EXPECT_NEAR(ok.breaking_steepness() * L, h_max, 1e-12);
+  s.height = 1.01 * h_max;
+  const std::string why = PistonWavemaker(s).refusal();
+  EXPECT_NE(why.find("breaking limit"), std::string::npos) << why;
+  EXPECT_NE(why.find("largest height accepted"), std::string::npos) << why;
+  s.height = 0.999 * h_max;
+  EXPECT_TRUE(PistonWavemaker(s).refusal().empty());
+  EXPECT_FALSE(PistonWavemaker(s).warnings().empty());
+  s.theory = PistonSpec::Theory::Series;  // a user's signal has no regular-wave limit
+  s.height = 10 * h_max;
+  EXPECT_TRUE(PistonWavemaker(s).refusal().empty());
+}
+
 // An elevation excess at the wave frequency is met by a paddle velocity -G times it, through the
 // band-pass (one-period high-pass, T/40 low-pass): gain within 3 % of G, phase within 1 degree.
 TEST(Wavemaker, AbsorptionOpposesAnExcessElevation) {

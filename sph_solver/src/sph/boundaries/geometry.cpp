@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
 
 #include "sph/core/cell_grid.hpp"
@@ -30,6 +31,15 @@ std::vector<Point> lattice_in(const Region& r, double dp) {
       if (r.shape == Region::Shape::Box || r.contains(p.x, p.z)) pts.push_back(p);
     }
   return pts;
+}
+
+// A uniform number in [-1, 1) from an integer (splitmix64): the same jitter on every machine and thread count.
+double hash_unit(std::uint64_t k) {
+  k += 0x9E3779B97F4A7C15ull;
+  k = (k ^ (k >> 30)) * 0xBF58476D1CE4E5B9ull;
+  k = (k ^ (k >> 27)) * 0x94D049BB133111EBull;
+  k ^= k >> 31;
+  return static_cast<double>(k >> 11) * 0x1.0p-52 - 1.0;
 }
 
 // Open-top container: `layers` rows outside the inner faces min.x, max.x (sides) and min.z (bottom).
@@ -122,12 +132,19 @@ BuiltParticles build_particles(const Scene& sc) {
   };
   std::vector<Point> fluid;
   std::vector<double> surface;  // of each fluid point's region
+  std::uint64_t lattice_index = 0;
   for (const Region& r : sc.fluid)
-    for (const Point& q : lattice_in(r, dp))
+    for (Point q : lattice_in(r, dp)) {
+      ++lattice_index;
+      if (r.jitter > 0) {
+        q.x += r.jitter * dp * hash_unit(2 * lattice_index);
+        q.z += r.jitter * dp * hash_unit(2 * lattice_index + 1);
+      }
       if (!near_wall(q)) {
         fluid.push_back(q);
         surface.push_back(r.surface);
       }
+    }
 
   // Hydrostatic start: density from the depth below the fluid top of the particle's own column
   // (columns dp wide), so that a dam-break column and a still tank start in equilibrium; a region with a

@@ -177,6 +177,24 @@ double PistonWavemaker::ursell() const {
   return spec_.height * L * L / std::pow(spec_.depth, 3);
 }
 
+double PistonWavemaker::breaking_steepness() const {
+  if (spec_.theory == PistonSpec::Theory::Series || spec_.theory == PistonSpec::Theory::Coupled || k_ <= 0) return 0;
+  return 0.142 * std::tanh(k_ * spec_.depth);
+}
+
+std::string PistonWavemaker::refusal() const {
+  const double limit = breaking_steepness();
+  if (limit <= 0) return "";
+  const double L = 2 * kPiD / k_;
+  if (spec_.height / L <= limit) return "";
+  std::ostringstream s;
+  s << "height = " << spec_.height << " m at period " << spec_.period << " s in " << spec_.depth
+    << " m of water is steeper (H/L = " << spec_.height / L << ") than the breaking limit H/L = 0.142 tanh(kh) = "
+    << limit << " (Miche 1944): such a wave breaks at the paddle; the largest height accepted here is "
+    << limit * L << " m";
+  return s.str();
+}
+
 std::vector<std::string> PistonWavemaker::warnings() const {
   std::vector<std::string> w;
   if (spec_.theory == PistonSpec::Theory::Series || k_ <= 0) return w;
@@ -187,7 +205,7 @@ std::vector<std::string> PistonWavemaker::warnings() const {
     s.str("");
   }
   const double L = 2 * kPiD / k_;
-  const double miche = 0.142 * std::tanh(k_ * spec_.depth);  // Miche (1944) breaking limit H/L
+  const double miche = breaking_steepness();
   if (spec_.height / L > 0.8 * miche) {
     s << "steepness H/L = " << spec_.height / L << " is above 80 % of the breaking limit " << miche << " (Miche 1944)";
     w.push_back(s.str());

@@ -21,6 +21,12 @@ struct TaitEOS {
     return B * (std::pow(r, gamma) - 1);
   }
   real density(real p) const { return rho0 * std::pow(p / B + 1, 1 / gamma); }
+  // Elastic energy per unit mass stored by compressing from rho0 to rho: e = integral of P/rho'^2 drho'
+  // = B [(rho^(gamma-1) - rho0^(gamma-1)) / ((gamma-1) rho0^gamma) + 1/rho - 1/rho0] (J/kg).
+  double specific_energy(double rho) const {
+    const double g = gamma, r0 = rho0;
+    return B * ((std::pow(rho, g - 1) - std::pow(r0, g - 1)) / ((g - 1) * std::pow(r0, g)) + 1 / rho - 1 / r0);
+  }
   // Sound speed c = c0 (rho/rho0)^((gamma-1)/2).
   real sound_speed(real rho) const {
     const real r = rho / rho0;

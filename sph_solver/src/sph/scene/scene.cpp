@@ -350,6 +350,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
 
   Section out = top.table("output");
   sc.gauge_interval = out.number("gauge_interval", 0.01, "s", 0, INFINITY);
+  sc.diagnostics_interval = out.number("diagnostics_interval", sc.t_end / 500, "s", 0, INFINITY, true);
   sc.snapshot_interval = out.number("snapshot_interval", 0, "s", 0, INFINITY);
   sc.checkpoint_interval = out.number("checkpoint_interval", 0, "s", 0, INFINITY);
   sc.checkpoint_wall_interval = out.number("checkpoint_wall_interval", 600, "s", 0, INFINITY);
@@ -372,6 +373,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     // Under a structure (the chamber's front wall) a column's top is the structure's underside, not the sea
     // surface: such a region names the surface its hydrostatic start is measured from.
     r.surface = s.number("surface", NAN, "m (z of the free surface for the initial hydrostatic pressure)");
+    r.jitter = s.number("jitter", 0, "(fraction of dp, a disordered start)", 0, 0.5);
     sc.fluid.push_back(std::move(r));
   });
   each_table("wall", [&](Section& s) {
@@ -546,7 +548,10 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
                        " s; shorten time.end or run the far field longer");
     if (w.region.shape != Region::Shape::Box)
       throw SceneError(source + ": wall \"" + w.name + "\": a piston must be a box (its face is the box's max x)");
-    for (const std::string& warn : PistonWavemaker(ps).warnings()) sc.warnings.push_back("wall \"" + w.name + "\": " + warn);
+    const PistonWavemaker maker(ps);
+    if (const std::string why = maker.refusal(); !why.empty())
+      throw SceneError(source + ": wall \"" + w.name + "\": motion." + why);
+    for (const std::string& warn : maker.warnings()) sc.warnings.push_back("wall \"" + w.name + "\": " + warn);
   }
   po.eos = TaitEOS(static_cast<real>(rho0), static_cast<real>(c0), static_cast<real>(gamma));
   for (const auto& gs : sc.gauges)

@@ -28,6 +28,8 @@ struct Region {
   std::vector<Point> polygon;     // polygon vertices, closed implicitly
   double surface = NAN;           // fluid: z of the free surface its initial hydrostatic pressure is measured
                                   // from (NaN: the top of each particle column, as for a dam-break block)
+  double jitter = 0;              // fluid: random displacement of each lattice point, up to this fraction of dp
+                                  // in x and in z (a disordered start; reproducible: a hash of the point index)
   bool contains(double x, double z) const;  // box and polygon
 };
 
@@ -83,6 +85,7 @@ struct Scene {
   int verlet_euler_every = 40;
 
   double gauge_interval = 0.01, snapshot_interval = 0, checkpoint_interval = 0;  // s; 0 = off
+  double diagnostics_interval = 0;  // s; the run's health (diagnostics.h5); 0: time.end / 500
   double checkpoint_wall_interval = 600;  // s of wall time between checkpoints of long runs
   bool write_final_snapshot = true;
 

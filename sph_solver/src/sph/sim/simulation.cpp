@@ -103,7 +103,14 @@ void Simulation::initialise() {
   if (lost > 0)
     throw SceneError(scene_.source + ": " + std::to_string(static_cast<long>(lost)) +
                      " particles start outside the domain; enlarge domain.min/max");
+  last_dt_ = stable_dt();
   record_outputs(false);
+}
+
+double Simulation::stable_dt() const {
+  const double h = scene_.physics.h;
+  const double dt_force = state_.d.max_acc > 0 ? std::sqrt(h / state_.d.max_acc) : 1e30;
+  return scene_.cfl * std::min<double>(dt_force, state_.d.dt_cv);
 }
 
 double Simulation::fluid_mass() const {
@@ -200,12 +207,12 @@ std::string Simulation::check_stability(double dt) {
   const real rho0 = scene_.physics.eos.rho0;
   const real lo = static_cast<real>(scene_.rho_min), hi = static_cast<real>(scene_.rho_max);
   std::size_t bad = std::numeric_limits<std::size_t>::max();
-  real worst_dev = 0;
+  real worst_dev = 0, worst_v2 = 0;
   const std::size_t b = state_.owned_begin(), n = state_.owned_end();
   std::size_t fluid_left = 0;
 #pragma omp parallel
   {
-    real dev_local = 0;
+    real dev_local = 0, v2_local = 0;
     std::size_t bad_local = std::numeric_limits<std::size_t>::max();
 #pragma omp for schedule(static) nowait reduction(+ : fluid_left)
     for (std::size_t i = b; i < n; ++i) {
@@ -216,11 +223,13 @@ std::string Simulation::check_stability(double dt) {
       if (!finite || p.rho[i] < lo || p.rho[i] > hi) bad_local = std::min(bad_local, i);
       const real dev = std::abs(p.rho[i] / rho0 - 1);
       dev_local = std::max(dev_local, dev);
+      v2_local = std::max(v2_local, p.vx[i] * p.vx[i] + p.vz[i] * p.vz[i]);
     }
 #pragma omp critical
     {
       bad = std::min(bad, bad_local);
       worst_dev = std::max(worst_dev, dev_local);
+      worst_v2 = std::max(worst_v2, v2_local);
     }
   }
   char msg[512];
@@ -241,14 +250,16 @@ std::string Simulation::check_stability(double dt) {
     // One reduction: the lowest rank with a bad particle (the first in the global cell order, as on one
     // rank), the density deviation, whether fluid is left anywhere. Every rank then stops with its message.
     const int ranks = comm_.size();
-    double v[3] = {why.empty() ? 0.0 : static_cast<double>(ranks - comm_.rank()), static_cast<double>(worst_dev),
+    double v[4] = {why.empty() ? 0.0 : static_cast<double>(ranks - comm_.rank()), static_cast<double>(worst_dev),
                    fluid_left > 0 ? 1.0 : 0.0};
-    comm_.max(v, 3);
+    comm_.max(v, 4);
+    worst_v2 = static_cast<real>(v[3]);
     worst_dev = static_cast<real>(v[1]);
     fluid_left = v[2] > 0 ? 1 : 0;
     if (v[0] > 0) comm_.bcast(why, ranks - static_cast<int>(v[0]));
   }
   stats_.max_density_deviation = std::max(stats_.max_density_deviation, static_cast<double>(worst_dev));
+  if (std::isfinite(worst_v2)) stats_.max_speed = std::max(stats_.max_speed, std::sqrt(static_cast<double>(worst_v2)));
   if (!why.empty()) return why;
   const double floor = scene_.dt_floor_ratio * scene_.cfl * scene_.physics.h / scene_.physics.eos.c0;
   if (dt < floor) {
@@ -266,6 +277,11 @@ void Simulation::record_outputs(bool final_step) {
   if (!gauges_.empty() && !sampled_now && (state_.t + eps >= sched_.next_gauge || final_step)) {
     gauges_.sample(state_);
     while (sched_.next_gauge <= state_.t + eps) sched_.next_gauge += std::max(scene_.gauge_interval, 1e-12);
+  }
+  const bool diag_sampled_now = diagnostics_.size() > 0 && diagnostics_.t.back() >= state_.t;
+  if (!diag_sampled_now && (state_.t + eps >= sched_.next_diagnostics || final_step)) {
+    diagnostics_.sample(state_, comm_, last_dt_);
+    while (sched_.next_diagnostics <= state_.t + eps) sched_.next_diagnostics += scene_.diagnostics_interval;
   }
   const bool snap_due = scene_.snapshot_interval > 0 && state_.t + eps >= sched_.next_snapshot;
   if (snap_due || (final_step && scene_.write_final_snapshot && (snapshots_.times().empty() || snapshots_.times().back() < state_.t))) {
@@ -304,6 +320,8 @@ void Simulation::write_checkpoint() {
     f.attr("next_gauge", sched_.next_gauge);
     f.attr("next_snapshot", sched_.next_snapshot);
     f.attr("next_checkpoint", sched_.next_checkpoint);
+    f.attr("next_diagnostics", sched_.next_diagnostics);
+    f.attr("max_speed", stats_.max_speed);
     f.attr("dt_min", stats_.dt_min);
     f.attr("dt_max", stats_.dt_max);
     f.attr("max_density_deviation", stats_.max_density_deviation);
@@ -350,6 +368,8 @@ void Simulation::write_checkpoint() {
       g1.write("velocity", s.velocity); g1.write("correction", s.correction);
       g1.write("drift", s.drift); g1.write("eta_gauge", s.eta_gauge);
     }
+    H5Group diag = f.group("diagnostics");
+    diagnostics_.save(diag);
     H5Group sg = f.group("snapshots");
     std::vector<std::uint32_t> sizes(snapshots_.sizes().begin(), snapshots_.sizes().end());
     sg.write("t", snapshots_.times());
@@ -378,7 +398,9 @@ void Simulation::read_checkpoint() {
   state_.t = f.attr_double("t");
   state_.step = static_cast<long>(f.attr_double("step"));
   state_.evaluations = static_cast<long>(f.attr_double("evaluations"));
-  sched_ = {f.attr_double("next_gauge"), f.attr_double("next_snapshot"), f.attr_double("next_checkpoint")};
+  sched_ = {f.attr_double("next_gauge"), f.attr_double("next_snapshot"), f.attr_double("next_checkpoint"),
+            f.attr_double("next_diagnostics")};
+  stats_.max_speed = f.attr_double("max_speed");
   stats_.dt_min = f.attr_double("dt_min");
   stats_.dt_max = f.attr_double("dt_max");
   stats_.max_density_deviation = f.attr_double("max_density_deviation");
@@ -411,6 +433,7 @@ void Simulation::read_checkpoint() {
     s.velocity = g1.read<double>("velocity"); s.correction = g1.read<double>("correction");
     s.drift = g1.read<double>("drift"); s.eta_gauge = g1.read<double>("eta_gauge");
   }
+  diagnostics_.load(f.open_group("diagnostics"));
   const H5Group sg = f.open_group("snapshots");
   const auto st = sg.read<double>("t");
   const auto sn = sg.read<std::uint32_t>("n");
@@ -489,6 +512,18 @@ void Simulation::write_summary(double wall_this_run) {
     if (l.kind == Kind::Fluid) lost_fluid_mass += scene_.physics.eos.rho0 * scene_.dp * scene_.dp;
     if (lost.size() < 50) lost.push_back({{"id", l.id}, {"x", l.x}, {"z", l.z}});
   }
+  // Total fluid energy (kinetic + potential + elastic) from the first and last diagnostics samples; the
+  // change is a fraction of the initial potential energy above the lowest fluid particle (what a closed,
+  // unforced scene can at most dissipate; a gain there is a numerical energy source).
+  nlohmann::json energy = nullptr;
+  if (diagnostics_.size() > 0) {
+    const auto& d = diagnostics_;
+    const std::size_t k = d.size() - 1;
+    const double e0 = d.kinetic[0] + d.potential[0] + d.elastic[0], e1 = d.kinetic[k] + d.potential[k] + d.elastic[k];
+    energy = {{"initial_J_per_m", e0}, {"final_J_per_m", e1}, {"initial_potential_J_per_m", d.potential[0]},
+              {"final_kinetic_J_per_m", d.kinetic[k]},
+              {"change_fraction", d.potential[0] > 0 ? (e1 - e0) / d.potential[0] : 0.0}};
+  }
   const double m0 = stats_.initial_fluid_mass;
   const double mass_error = m0 > 0 ? std::abs(fluid_now + lost_fluid_mass - m0) / m0 : 0;
   nlohmann::json j = {
@@ -511,6 +546,8 @@ void Simulation::write_summary(double wall_this_run) {
       {"max_density_deviation", stats_.max_density_deviation},
       {"particles_lost", all_lost.size()},
       {"final_max_speed", max_speed},
+      {"max_speed", stats_.max_speed},
+      {"energy", energy},
       {"lost", lost},
       {"threads", omp_get_max_threads()},
       {"ranks", comm_.size()},
@@ -544,12 +581,10 @@ int Simulation::run() {
   int code = 0;
   double last_checkpoint_wall = 0, last_progress = -1;
   const double t_end = scene_.t_end;
-  const real h = scene_.physics.h;
   while (state_.t < t_end * (1 - 1e-12)) {
     if (slabs_ && opt_.rebalance_every > 0 && state_.step > 0 && state_.step % opt_.rebalance_every == 0)
       slabs_->request_rebalance();
-    const double dt_force = state_.d.max_acc > 0 ? std::sqrt(h / state_.d.max_acc) : 1e30;
-    const double dt_stable = scene_.cfl * std::min<double>(dt_force, state_.d.dt_cv);
+    const double dt_stable = stable_dt();
     const double dt = std::min(dt_stable, t_end - state_.t);
     state_.steer_wavemakers(dt);
     integrator_->step(state_, dt);
@@ -559,8 +594,10 @@ int Simulation::run() {
     ++steps_this_run_;
     stats_.dt_min = std::min(stats_.dt_min, dt_stable);
     stats_.dt_max = std::max(stats_.dt_max, dt_stable);
+    last_dt_ = dt_stable;
     if (std::string why = check_stability(dt_stable); !why.empty()) {
       stats_.status = why;
+      diagnostics_.sample(state_, comm_, dt_stable);  // the state that failed, for the diagnosis
       code = 3;
       break;
     }
@@ -591,6 +628,7 @@ int Simulation::run() {
   if (code == 0) record_outputs(true);
   if (code != 3) write_checkpoint();
   if (!gauges_.empty() && comm_.root()) write_gauges(opt_.out_dir / "gauges.h5", gauges_.series());
+  if (comm_.root()) diagnostics_.write(opt_.out_dir / "diagnostics.h5");
   if (opt_.progress && comm_.root()) progress_line(wall, true);
   write_summary(wall);
   return code;

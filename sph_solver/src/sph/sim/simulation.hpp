@@ -11,6 +11,7 @@
 #include "sph/parallel/communicator.hpp"
 #include "sph/parallel/slab_decomposition.hpp"
 #include "sph/scene/scene.hpp"
+#include "sph/sim/diagnostics.hpp"
 #include "sph/sim/state.hpp"
 
 namespace sph {
@@ -27,6 +28,7 @@ struct RunOptions {
 struct RunStats {
   double dt_min = 1e300, dt_max = 0;
   double max_density_deviation = 0;  // max |rho/rho0 - 1| over fluid particles and steps
+  double max_speed = 0;              // largest fluid speed over particles and steps (m/s)
   double initial_fluid_mass = 0;
   double wall_time = 0;              // accumulated over restarts
   long restarts = 0;
@@ -34,7 +36,7 @@ struct RunStats {
 };
 
 struct Schedule {
-  double next_gauge = 0, next_snapshot = 0, next_checkpoint = 0;
+  double next_gauge = 0, next_snapshot = 0, next_checkpoint = 0, next_diagnostics = 0;
 };
 
 class Simulation {
@@ -47,11 +49,14 @@ class Simulation {
   const State& state() const { return state_; }
   const RunStats& stats() const { return stats_; }
   const Gauges& gauges() const { return gauges_; }
+  const DiagnosticsSeries& diagnostics() const { return diagnostics_; }
 
  private:
   void initialise();
   void make_grid();
   std::string check_stability(double dt);
+  // CFL · min(sqrt(h/|a|max), the viscous/acoustic limit) from the current derivatives.
+  double stable_dt() const;
   void record_outputs(bool force_all);
   void write_checkpoint();
   void read_checkpoint();
@@ -74,6 +79,8 @@ class Simulation {
   State state_;
   std::unique_ptr<Integrator> integrator_;
   Gauges gauges_;
+  DiagnosticsSeries diagnostics_;
+  double last_dt_ = 0;  // the last stable step, for the diagnostics
   SnapshotWriter snapshots_;
   RunStats stats_;
   Schedule sched_;
