@@ -77,6 +77,7 @@ if(SPH_WITH_TESTS)
     tests/test_restart.cpp
     tests/test_wavemaker.cpp
     tests/test_coupling_inflow.cpp
+    tests/test_slab_decomposition.cpp
   )
   target_link_libraries(sph_unit_tests PRIVATE sph_core GTest::gtest_main)
   target_compile_definitions(sph_unit_tests PRIVATE SPH_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenes")

@@ -17,6 +17,7 @@ CellGrid::CellGrid(pos_t x_min, pos_t z_min, pos_t x_max, pos_t z_max, real cell
   ncx_ = std::max(1, static_cast<int>(std::ceil((x_max - x_min) * inv_cell_)));
   ncz_ = std::max(1, static_cast<int>(std::ceil((z_max - z_min) * inv_cell_)));
   start_.assign(static_cast<std::size_t>(ncx_) * ncz_ + 1, 0);
+  col1_ = ncx_;
 }
 
 int CellGrid::cell_x(pos_t x) const { return static_cast<int>(std::floor((x - x_min_) * inv_cell_)); }
@@ -30,13 +31,14 @@ bool CellGrid::inside(pos_t x, pos_t z) const {
 bool CellGrid::sort(ParticleStore& p, std::vector<LostParticle>& lost) {
   const std::size_t n = p.size();
   const std::size_t ncells = static_cast<std::size_t>(ncx_) * ncz_;
+  col0_ = 0;
+  col1_ = ncx_;
   key_.resize(n);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i)
   {
-    const bool in = inside(p.x[i], p.z[i]) &&
-                    (p.kind[i] != Kind::Fluid || (p.x[i] >= fb_.x0 && p.x[i] <= fb_.x1 && p.z[i] >= fb_.z0 && p.z[i] <= fb_.z1));
-    key_[i] = in ? static_cast<std::uint32_t>(cell_x(p.x[i]) * ncz_ + cell_z(p.z[i])) : kOutside;
+    key_[i] = keeps(p.x[i], p.z[i], p.kind[i]) ? static_cast<std::uint32_t>(cell_x(p.x[i]) * ncz_ + cell_z(p.z[i]))
+                                                : kOutside;
   }
   bool sorted = true;
 #pragma omp parallel for schedule(static) reduction(&& : sorted)

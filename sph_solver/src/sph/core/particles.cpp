@@ -32,4 +32,16 @@ void ParticleStore::permute(const std::vector<std::uint32_t>& order) {
   });
 }
 
+void ParticleStore::permute(const std::vector<std::uint32_t>& order, std::size_t before, std::size_t after) {
+  const std::size_t n = order.size();
+  for_each_field([&](auto& v) {
+    auto& out = std::get<std::remove_reference_t<decltype(v)>>(spare_);
+    out.resize(before + n + after);
+    auto* o = out.data() + before;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) o[i] = v[order[i]];
+    v.swap(out);
+  });
+}
+
 }  // namespace sph

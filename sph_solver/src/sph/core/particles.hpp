@@ -32,6 +32,9 @@ struct ParticleStore {
 
   // New order: particle new_i takes the fields of old particle order[new_i]. Applied to every field.
   void permute(const std::vector<std::uint32_t>& order);
+  // The same with `before` and `after` slots left in front of and behind the reordered particles (their
+  // contents unspecified, for the caller to fill): size() becomes before + order.size() + after.
+  void permute(const std::vector<std::uint32_t>& order, std::size_t before, std::size_t after);
 
   // Calls f on every field vector (as a type-erased visitor), for permute, removal and I/O.
   template <class F>

@@ -74,9 +74,10 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
   const real* __restrict tau_zz = p.tau_zz.data();
 
   real max_acc2 = 0, dt_cv = 1e30f;
-  const int ncx = grid.ncx(), ncz = grid.ncz();
+  const std::size_t acc_begin = d.acc_begin, acc_end = d.acc_end;
+  const int cx0 = grid.column_begin(), cx1 = grid.column_end(), ncz = grid.ncz();
 #pragma omp parallel for schedule(dynamic, 4) reduction(max : max_acc2) reduction(min : dt_cv)
-  for (int cx = 0; cx < ncx; ++cx) {
+  for (int cx = cx0; cx < cx1; ++cx) {
     for (int cz = 0; cz < ncz; ++cz) {
       CellRange nb[3];
       const int nr = grid.neighbour_ranges(cx, cz, nb);
@@ -148,7 +149,7 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
           const auto t = visc.stress(rhoi, gxx, gxz, gzx, gzz);
           d.tau_xx[i] = t.xx; d.tau_xz[i] = t.xz; d.tau_zz[i] = t.zz;
         }
-        max_acc2 = std::max(max_acc2, ax * ax + az * az);
+        if (i >= acc_begin && i < acc_end) max_acc2 = std::max(max_acc2, ax * ax + az * az);
         dt_cv = std::min(dt_cv, h / (c0 + visc_max));
       }
     }

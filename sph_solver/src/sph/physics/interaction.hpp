@@ -35,7 +35,10 @@ struct Derivatives {
   std::vector<real> ax, az, drho;
   std::vector<real> xsph_x, xsph_z;            // XSPH velocity correction (only with xsph_eps > 0)
   std::vector<real> tau_xx, tau_xz, tau_zz;    // SPS stress for the next evaluation
-  real max_acc = 0;                            // largest fluid |a| (m/s^2)
+  real max_acc = 0;                            // largest fluid |a| (m/s^2) over [acc_begin, acc_end)
+  // The particles max_acc covers: all of them, or on several MPI ranks the owned block (the ghosts'
+  // one-sided sums are left out), set by State::evaluate.
+  std::size_t acc_begin = 0, acc_end = static_cast<std::size_t>(-1);
   real dt_cv = 0;                              // min_i h / (c0 + max_j |h v_ij.r_ij / (r^2 + eta^2)|)
   void resize(std::size_t n, bool xsph, bool sps);
 };

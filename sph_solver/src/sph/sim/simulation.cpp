@@ -463,23 +463,26 @@ void Simulation::write_summary(double wall_this_run) {
     max_speed = comm_.max(max_speed);
     const auto& st = slabs_->stats();
     // Per rank: time in migration + halo exchange (with the waits they imply), its share of the time loop.
-    double mine[5] = {st.exchange_s, st.exchange_s / std::max(loop_wall_, 1e-12), -st.exchange_s,
-                      st.exchange_s - st.mpi_s, comm_.seconds()};
-    comm_.max(mine, 5);
+    double mine[6] = {st.exchange_s, st.exchange_s / std::max(loop_wall_, 1e-12), -st.exchange_s,
+                      st.exchange_s - st.mpi_s, comm_.seconds(), st.sort_s};
+    comm_.max(mine, 6);
     const double migrated = comm_.sum(static_cast<double>(st.migrated));
     const double ghosts = comm_.sum(st.exchanges ? st.ghosts / st.exchanges : 0.0);
     const double owned = static_cast<double>(state_.owned_end() - state_.owned_begin());
     double load[2] = {owned, -owned};
     comm_.max(load, 2);
     mpi = {{"halo_exchange_s_max", mine[0]}, {"halo_exchange_s_min", -mine[2]}, {"halo_fraction", mine[1]},
-           {"halo_local_work_s_max", mine[3]}, {"mpi_calls_s_max", mine[4]}, {"force_evaluations_timed", st.exchanges},
+           {"halo_local_work_s_max", mine[3]}, {"mpi_calls_s_max", mine[4]}, {"cell_sort_s_max", mine[5]},
+           {"force_evaluations_timed", st.exchanges},
            {"mean_ghosts_per_rank", ghosts / comm_.size()}, {"migrated", migrated}, {"rebalances", st.rebalances},
            {"rebalance_every_steps", opt_.rebalance_every}, {"final_particles_per_rank_max", load[0]},
            {"final_particles_per_rank_min", -load[1]}, {"slab_cuts", slabs_->cuts()},
-           {"exchange_note", "halo_exchange_s: drop old ghosts, migration, halo packing, neighbour messages, "
-                             "the extra cell-start pass and the time-step reduction, per force evaluation; "
-                             "halo_local_work_s: the part outside MPI calls (packing, copies, extra pass); "
-                             "mpi_calls_s: all time inside MPI calls (also stability, gauges, output), waits included"}};
+           {"exchange_note", "halo_exchange_s: migration, halo packing, neighbour messages, placing the ghosts "
+                             "and their cell starts, and the time-step reduction, per force evaluation; "
+                             "halo_local_work_s: the part outside MPI calls (packing, copies, cell starts); "
+                             "mpi_calls_s: all time inside MPI calls (also stability, gauges, output), waits included; "
+                             "cell_sort_s: the cell sort of the owned particles, the one a single rank does too "
+                             "(it also drops the old ghosts and finds the particles that left the slab)"}};
   }
   const std::vector<LostParticle> all_lost = gather_lost();
   if (!comm_.root()) return;

@@ -34,8 +34,12 @@ void State::evaluate() {
   if (slabs) slabs->exchange(p, grid, lost);  // migration, cell sort and halo
   else grid.sort(p, lost);
   d.resize(p.size(), physics.xsph_eps > 0, physics.viscosity == ViscosityKind::LaminarSps);
+  if (slabs) {
+    d.acc_begin = owned_begin();
+    d.acc_end = owned_end();
+  }
   force(physics, grid, p, scratch, d);
-  if (slabs) slabs->reduce_step_limits(p, d);
+  if (slabs) slabs->reduce_step_limits(d);
   if (physics.viscosity == ViscosityKind::LaminarSps) {
     p.tau_xx.swap(d.tau_xx);
     p.tau_xz.swap(d.tau_xz);
