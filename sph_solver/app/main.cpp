@@ -42,12 +42,24 @@ bool progress_wanted() {
 
 int run_main(int argc, char** argv);
 
+// MPI start-up costs about 0.4 s of wall time: `sph check` (which the workflows run before every stage),
+// --version and --help do without it unless an MPI launcher started them.
+bool needs_mpi(int argc, char** argv) {
+  if (argc > 1 && std::strcmp(argv[1], "run") == 0) return true;
+  for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "MPI_LOCALNRANKS"})
+    if (std::getenv(var)) return true;
+  return false;
+}
+
 int main(int argc, char** argv) {
-  sph::Communicator::init(&argc, &argv);
+  const bool mpi = needs_mpi(argc, argv);
+  if (mpi) sph::Communicator::init(&argc, &argv);
   const int code = run_main(argc, argv);
   // Rank 0 may still be writing when the others are done; mpirun stops every rank once one exits non-zero.
-  sph::Communicator::world().barrier();
-  sph::Communicator::finalize();
+  if (mpi) {
+    sph::Communicator::world().barrier();
+    sph::Communicator::finalize();
+  }
   return code;
 }
 

@@ -212,3 +212,40 @@ TEST(CouplingInflow, ProfileLayersDropTheMeanCurrent) {
   EXPECT_LT(std::abs(mean), 0.02 * wave.current);
   EXPECT_NEAR(std::hypot(c, sn), amp, 0.01 * amp);
 }
+
+// Found by tests/test_scene_fuzz.py: a coupling file with a wave period of 0 or a NaN depth passed the
+// reader and showed up as a sound-speed error; a string where a number goes printed HDF5's error stack.
+TEST(CouplingInflow, DamagedFilesAreOneClearError) {
+  const std::string file = write_file(LinearWave{}, 40, "owc_coupling_fuzz.h5");
+  auto message = [](const std::string& path) {
+    try { CouplingInflow::load(path); } catch (const IoError& e) { return std::string(e.what()); }
+    return std::string("no error");
+  };
+  const std::string bad = (std::filesystem::temp_directory_path() / "owc_coupling_fuzz_bad.h5").string();
+  auto with = [&](auto&& change) {
+    std::filesystem::copy_file(file, bad, std::filesystem::copy_options::overwrite_existing);
+    {
+      const hid_t id = H5Fopen(bad.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+      change(id);
+      H5Fclose(id);
+    }
+    return message(bad);
+  };
+  const std::string period = with([](hid_t id) {
+    const double zero = 0;
+    const hid_t a = H5Aopen(id, "wave_period", H5P_DEFAULT);
+    H5Awrite(a, H5T_NATIVE_DOUBLE, &zero);
+    H5Aclose(a);
+  });
+  EXPECT_NE(period.find("attribute wave_period = 0; valid: a finite number > 0"), std::string::npos) << period;
+  const std::string text = with([](hid_t id) {
+    H5Adelete(id, "depth");
+    const hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, 3);
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t a = H5Acreate2(id, "depth", type, space, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(a, type, "ten");
+    H5Aclose(a); H5Sclose(space); H5Tclose(type);
+  });
+  EXPECT_NE(text.find("attribute depth is a string (or several values), expected one number"), std::string::npos) << text;
+}

@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
+#include <cstdint>
+#include <unordered_map>
 
 #include "sph/core/cell_grid.hpp"
 
@@ -24,10 +25,31 @@ std::vector<Point> lattice_in(const Region& r, double dp) {
   const long nx = std::max(1L, std::lround((hi.x - lo.x) / dp));
   const long nz = std::max(1L, std::lround((hi.z - lo.z) / dp));
   std::vector<Point> pts;
+  if (r.shape != Region::Shape::Polygon) {
+    for (long i = 0; i < nx; ++i)
+      for (long k = 0; k < nz; ++k) pts.push_back({lo.x + (i + 0.5) * dp, lo.z + (k + 0.5) * dp});
+    return pts;
+  }
+  // Even-odd rule as Region::contains applies it, with each lattice row's crossings of the outline found
+  // once: a point is inside when an odd number of them lie to its right. Rows times edges instead of
+  // points times edges, so an outline of 10^5 vertices fills in a fraction of a second.
+  const std::vector<Point>& poly = r.polygon;
+  std::vector<std::vector<double>> crossings(static_cast<std::size_t>(nz));
+  for (long k = 0; k < nz; ++k) {
+    const double z = lo.z + (k + 0.5) * dp;
+    std::vector<double>& xs = crossings[static_cast<std::size_t>(k)];
+    for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+      const Point& a = poly[i];
+      const Point& b = poly[j];
+      if ((a.z > z) != (b.z > z)) xs.push_back((b.x - a.x) * (z - a.z) / (b.z - a.z) + a.x);
+    }
+    std::sort(xs.begin(), xs.end());
+  }
   for (long i = 0; i < nx; ++i)
     for (long k = 0; k < nz; ++k) {
       const Point p{lo.x + (i + 0.5) * dp, lo.z + (k + 0.5) * dp};
-      if (r.shape == Region::Shape::Box || r.contains(p.x, p.z)) pts.push_back(p);
+      const std::vector<double>& xs = crossings[static_cast<std::size_t>(k)];
+      if ((xs.end() - std::upper_bound(xs.begin(), xs.end(), p.x)) % 2 == 1) pts.push_back(p);
     }
   return pts;
 }
@@ -105,15 +127,41 @@ BuiltParticles build_particles(const Scene& sc) {
     }
   }
   // Fluid lattice points closer than 0.75 dp to a wall particle are inside the wall and dropped.
+  // (hashed dp-wide bins: 9 look-ups per fluid point, which a tree map made the slowest part of a
+  // ten-million-particle `sph check`)
   const double cell = dp;
-  std::map<std::pair<long, long>, std::vector<std::size_t>> bins;
-  auto key = [&](double x, double z) { return std::make_pair(std::lround(std::floor(x / cell)), std::lround(std::floor(z / cell))); };
-  for (std::size_t i = 0; i < walls.size(); ++i) bins[key(walls[i].x, walls[i].z)].push_back(i);
+  auto key = [&](long cx, long cz) { return static_cast<std::uint64_t>(cx) * 0x9E3779B97F4A7C15ULL ^ static_cast<std::uint64_t>(cz); };
+  auto cell_of = [&](double x, double z) { return std::make_pair(std::lround(std::floor(x / cell)), std::lround(std::floor(z / cell))); };
+  std::unordered_map<std::uint64_t, std::vector<std::size_t>> bins;
+  bins.reserve(walls.size());
+  for (std::size_t i = 0; i < walls.size(); ++i) {
+    const auto [cx, cz] = cell_of(walls[i].x, walls[i].z);
+    bins[key(cx, cz)].push_back(i);
+  }
+  // A coarse occupancy map (cells of 8 dp, each marked where some wall particle is within dp) lets the
+  // bulk of the fluid, away from every wall, skip the nine bin look-ups.
+  const double coarse = 8 * dp;
+  double wx0 = INFINITY, wz0 = INFINITY, wx1 = -INFINITY, wz1 = -INFINITY;
+  for (const Point& q : walls) {
+    wx0 = std::min(wx0, q.x - dp); wz0 = std::min(wz0, q.z - dp);
+    wx1 = std::max(wx1, q.x + dp); wz1 = std::max(wz1, q.z + dp);
+  }
+  const double ncx_d = walls.empty() ? 0 : std::floor((wx1 - wx0) / coarse) + 1, ncz_d = walls.empty() ? 0 : std::floor((wz1 - wz0) / coarse) + 1;
+  const bool use_map = ncx_d * ncz_d > 0 && ncx_d * ncz_d <= 1e8;
+  const long ncx = use_map ? static_cast<long>(ncx_d) : 0, ncz = use_map ? static_cast<long>(ncz_d) : 0;
+  std::vector<std::uint8_t> occupied(static_cast<std::size_t>(ncx * ncz), 0);
+  auto coarse_cell = [&](double v, double v0, long n) { return std::clamp(static_cast<long>(std::floor((v - v0) / coarse)), 0L, n - 1); };
+  if (use_map)
+    for (const Point& q : walls)
+      for (long i = coarse_cell(q.x - dp, wx0, ncx); i <= coarse_cell(q.x + dp, wx0, ncx); ++i)
+        for (long k = coarse_cell(q.z - dp, wz0, ncz); k <= coarse_cell(q.z + dp, wz0, ncz); ++k) occupied[static_cast<std::size_t>(i * ncz + k)] = 1;
   auto near_wall = [&](const Point& q) {
-    const auto [cx, cz] = key(q.x, q.z);
+    if (walls.empty() || q.x < wx0 || q.x > wx1 || q.z < wz0 || q.z > wz1) return false;
+    if (use_map && !occupied[static_cast<std::size_t>(coarse_cell(q.x, wx0, ncx) * ncz + coarse_cell(q.z, wz0, ncz))]) return false;
+    const auto [cx, cz] = cell_of(q.x, q.z);
     for (long a = -1; a <= 1; ++a)
       for (long b = -1; b <= 1; ++b) {
-        auto it = bins.find({cx + a, cz + b});
+        auto it = bins.find(key(cx + a, cz + b));
         if (it == bins.end()) continue;
         for (std::size_t i : it->second)
           if (std::hypot(walls[i].x - q.x, walls[i].z - q.z) < 0.75 * dp) return true;
@@ -132,24 +180,37 @@ BuiltParticles build_particles(const Scene& sc) {
   // Hydrostatic start: density from the depth below the fluid top of the particle's own column
   // (columns dp wide), so that a dam-break column and a still tank start in equilibrium; a region with a
   // named surface measures from it instead (its column top is taken half a particle below it).
-  std::map<long, double> top;
-  for (std::size_t i = 0; i < fluid.size(); ++i) {
-    const Point& q = fluid[i];
-    const double column_top = std::isnan(surface[i]) ? q.z : surface[i] - 0.5 * dp;
-    const long c = std::lround(std::floor(q.x / dp));
-    auto it = top.find(c);
-    if (it == top.end() || column_top > it->second) top[c] = column_top;
+  // Column tops in a vector over the fluid's columns (-inf: no fluid there), then the highest top within
+  // one kernel support of each column.
+  auto column = [&](double x) { return std::lround(std::floor(x / dp)); };
+  long c_lo = 0, c_hi = -1;
+  for (const Point& q : fluid) {
+    const long c = column(q.x);
+    if (c_hi < c_lo) c_lo = c_hi = c;
+    c_lo = std::min(c_lo, c);
+    c_hi = std::max(c_hi, c);
   }
+  const long reach = static_cast<long>(std::ceil(2 * sc.physics.h / dp)) + 1;
+  std::vector<double> top(static_cast<std::size_t>(c_hi - c_lo + 1), -INFINITY);
+  for (std::size_t i = 0; i < fluid.size(); ++i) {
+    const double column_top = std::isnan(surface[i]) ? fluid[i].z : surface[i] - 0.5 * dp;
+    double& t = top[static_cast<std::size_t>(column(fluid[i].x) - c_lo)];
+    t = std::max(t, column_top);
+  }
+  std::vector<double> near_top(top.size(), -INFINITY);
+  for (long c = 0; c < static_cast<long>(top.size()); ++c)
+    for (long k = std::max(0L, c - reach); k <= std::min(static_cast<long>(top.size()) - 1, c + reach); ++k)
+      near_top[static_cast<std::size_t>(c)] = std::max(near_top[static_cast<std::size_t>(c)], top[static_cast<std::size_t>(k)]);
   const TaitEOS& eos = sc.physics.eos;
   const double g = std::hypot(sc.physics.gx, sc.physics.gz);
   auto hydrostatic = [&](const Point& q) {
-    // A wall particle takes the top of the nearest fluid column within one kernel support, if any.
-    const long c = std::lround(std::floor(q.x / dp));
-    const long reach = static_cast<long>(std::ceil(2 * sc.physics.h / dp)) + 1;
+    // A particle takes the top of the highest fluid column within one kernel support, if any.
+    const long c = column(q.x);
     double t = -INFINITY;
-    for (long k = -reach; k <= reach; ++k) {
-      auto it = top.find(c + k);
-      if (it != top.end()) t = std::max(t, it->second);
+    if (c >= c_lo && c <= c_hi) {
+      t = near_top[static_cast<std::size_t>(c - c_lo)];
+    } else {  // a wall particle beside the fluid's columns
+      for (long k = std::max(c - reach, c_lo); k <= std::min(c + reach, c_hi); ++k) t = std::max(t, top[static_cast<std::size_t>(k - c_lo)]);
     }
     if (!std::isfinite(t) || q.z > t) return eos.rho0;
     const double depth = t + 0.5 * dp - q.z;

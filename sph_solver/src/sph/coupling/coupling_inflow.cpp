@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <tuple>
+#include <utility>
 
 #include "sph/io/hdf5_file.hpp"
 
@@ -56,18 +59,41 @@ std::shared_ptr<const CouplingInflow> CouplingInflow::load(const std::string& pa
   m.wave_period = f.attr_double("wave_period");
   m.wavelength = f.attr_double("wavelength");
   m.sample_interval = f.attr_double("sample_interval");
-  m.cell_length = m.wavelength / f.attr_double("cells_per_wavelength");
+  const double cells_per_wavelength = f.attr_double("cells_per_wavelength");
+  m.cell_length = m.wavelength / cells_per_wavelength;
   m.source_case_hash = f.attr_string("source_case_hash");
+  // What the paddle and the scene checks compute from: each a finite number, sizes above zero.
+  for (const auto& [name, v, positive] : {std::tuple{"depth", m.depth, true}, {"x_c", m.x_c, false},
+                                          {"x_c_requested", m.x_c_requested, false}, {"wave_height", m.wave_height, true},
+                                          {"wave_period", m.wave_period, true}, {"wavelength", m.wavelength, true},
+                                          {"sample_interval", m.sample_interval, true},
+                                          {"cells_per_wavelength", cells_per_wavelength, true}})
+    if (!std::isfinite(v) || (positive && !(v > 0)))
+      throw IoError(path + ": attribute " + name + " = " + (std::ostringstream() << v).str() + "; valid: a finite number" +
+                    (positive ? " > 0" : "") + " (coupling/SCHEMA.md)");
 
   std::vector<double> t = f.read<double>("t");
   const std::vector<double> z = f.read<double>("z"), eta = f.read<double>("eta"), q = f.read<double>("Q");
   const std::vector<double> u = f.read<double>("u"), alpha = f.read<double>("alpha");
   const std::size_t nt = t.size(), nz = z.size();
   if (nt < 2 || nz < 1 || eta.size() != nt || q.size() != nt || u.size() != nt * nz || alpha.size() != nt * nz)
-    throw IoError(path + ": datasets t, z, eta, Q, u, alpha have inconsistent shapes");
+    throw IoError(path + ": datasets t, z, eta, Q, u, alpha have inconsistent shapes (sizes " + std::to_string(nt) + ", " +
+                  std::to_string(nz) + ", " + std::to_string(eta.size()) + ", " + std::to_string(q.size()) + ", " +
+                  std::to_string(u.size()) + ", " + std::to_string(alpha.size()) + "); valid: at least 2 times t and 1 height z, "
+                  "eta and Q one value per t, u and alpha one per t and z (coupling/SCHEMA.md)");
   for (std::size_t i = 1; i < nt; ++i)
     if (!(t[i] > t[i - 1])) throw IoError(path + ": t is not increasing at sample " + std::to_string(i));
   if (!(t[0] > 0)) throw IoError(path + ": t must start after 0 (the state at t = 0 is still water)");
+  if (!std::isfinite(t.back())) throw IoError(path + ": t is not finite at its last sample");
+  for (std::size_t k = 0; k < nz; ++k)
+    if (!std::isfinite(z[k]) || (k > 0 && !(z[k] > z[k - 1])))
+      throw IoError(path + ": z must be finite and increasing (cell centres from the bed up); it is not at cell " + std::to_string(k));
+  const std::pair<const char*, const std::vector<double>*> fields[] = {{"eta", &eta}, {"Q", &q}, {"u", &u}, {"alpha", &alpha}};
+  for (const auto& [name, v] : fields)
+    for (std::size_t i = 0; i < v->size(); ++i)
+      if (!std::isfinite((*v)[i]))
+        throw IoError(path + ": dataset " + name + " is not finite at sample " + std::to_string(name[0] == 'u' || name[0] == 'a' ? i / nz : i) +
+                      " (a diverged far-field run?)");
   // The far field starts from still water at t = 0: that sample is implied, not stored.
   std::vector<double> ts{0.0};
   ts.insert(ts.end(), t.begin(), t.end());

@@ -16,6 +16,19 @@ void check(herr_t status, const std::string& what) {
   if (status < 0) throw IoError("HDF5: " + what);
 }
 
+// What a stored value is, for messages: "a string", "a number", ...
+std::string class_name(hid_t type) {
+  switch (H5Tget_class(type)) {
+    case H5T_INTEGER: return "an integer";
+    case H5T_FLOAT: return "a number";
+    case H5T_STRING: return "a string";
+    case H5T_COMPOUND: return "a compound value";
+    case H5T_ARRAY: return "an array type";
+    default: return "a value of another type";
+  }
+}
+bool numeric(hid_t type) { return H5Tget_class(type) == H5T_INTEGER || H5Tget_class(type) == H5T_FLOAT; }
+
 }  // namespace
 
 H5Group::~H5Group() {
@@ -72,13 +85,28 @@ std::vector<T> H5Group::read(const std::string& name) const {
   hid_t set;
   H5E_BEGIN_TRY { set = H5Dopen2(id_, name.c_str(), H5P_DEFAULT); } H5E_END_TRY;
   if (set < 0) throw IoError(path_ + ": no dataset " + name);
+  // Errors are reported as one IoError, not as HDF5's error stack on stderr.
+  const hid_t type = H5Dget_type(set);
+  const bool is_number = type >= 0 && numeric(type);
+  const std::string got = type >= 0 ? class_name(type) : "unreadable";
+  if (type >= 0) H5Tclose(type);
+  if (!is_number) {
+    H5Dclose(set);
+    throw IoError(path_ + ": dataset " + name + " holds " + got + ", expected numbers");
+  }
   const hid_t space = H5Dget_space(set);
-  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  const hssize_t n = space >= 0 ? H5Sget_simple_extent_npoints(space) : -1;
+  if (n < 0) {
+    if (space >= 0) H5Sclose(space);
+    H5Dclose(set);
+    throw IoError(path_ + ": dataset " + name + " cannot be read (damaged file?)");
+  }
   std::vector<T> out(static_cast<std::size_t>(n));
-  const herr_t st = n ? H5Dread(set, h5_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) : 0;
+  herr_t st = 0;
+  if (n) H5E_BEGIN_TRY { st = H5Dread(set, h5_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()); } H5E_END_TRY;
   H5Sclose(space);
   H5Dclose(set);
-  check(st, path_ + ": reading " + name);
+  check(st, path_ + ": reading dataset " + name + " failed (damaged file?)");
   return out;
 }
 
@@ -110,10 +138,20 @@ double H5Group::attr_double(const std::string& name) const {
   hid_t a;
   H5E_BEGIN_TRY { a = H5Aopen(id_, name.c_str(), H5P_DEFAULT); } H5E_END_TRY;
   if (a < 0) throw IoError(path_ + ": no attribute " + name);
+  const hid_t type = H5Aget_type(a), space = H5Aget_space(a);
+  const bool ok = type >= 0 && numeric(type) && space >= 0 && H5Sget_simple_extent_npoints(space) == 1;
+  const std::string got = type >= 0 ? class_name(type) : "unreadable";
+  if (type >= 0) H5Tclose(type);
+  if (space >= 0) H5Sclose(space);
+  if (!ok) {
+    H5Aclose(a);
+    throw IoError(path_ + ": attribute " + name + " is " + got + " (or several values), expected one number");
+  }
   double v = 0;
-  const herr_t st = H5Aread(a, H5T_NATIVE_DOUBLE, &v);
+  herr_t st = -1;
+  H5E_BEGIN_TRY { st = H5Aread(a, H5T_NATIVE_DOUBLE, &v); } H5E_END_TRY;
   H5Aclose(a);
-  check(st, path_ + ": attribute " + name);
+  check(st, path_ + ": attribute " + name + " cannot be read (damaged file?)");
   return v;
 }
 
@@ -122,8 +160,15 @@ std::string H5Group::attr_string(const std::string& name) const {
   H5E_BEGIN_TRY { a = H5Aopen(id_, name.c_str(), H5P_DEFAULT); } H5E_END_TRY;
   if (a < 0) throw IoError(path_ + ": no attribute " + name);
   const hid_t type = H5Aget_type(a);
+  if (type < 0 || H5Tget_class(type) != H5T_STRING) {
+    const std::string got = type >= 0 ? class_name(type) : "unreadable";
+    if (type >= 0) H5Tclose(type);
+    H5Aclose(a);
+    throw IoError(path_ + ": attribute " + name + " is " + got + ", expected a string");
+  }
   std::string s;
   herr_t st = -1;
+  H5E_BEGIN_TRY {
   if (H5Tget_class(type) == H5T_STRING && H5Tis_variable_str(type) > 0) {
     char* text = nullptr;
     st = H5Aread(a, type, &text);
@@ -133,8 +178,9 @@ std::string H5Group::attr_string(const std::string& name) const {
     s.assign(H5Tget_size(type), '\0');
     st = H5Aread(a, type, s.data());
   }
+  } H5E_END_TRY;
   H5Tclose(type); H5Aclose(a);
-  check(st, path_ + ": attribute " + name);
+  check(st, path_ + ": attribute " + name + " cannot be read (damaged file?)");
   while (!s.empty() && s.back() == '\0') s.pop_back();
   return s;
 }

@@ -71,6 +71,7 @@ struct Scene {
   std::string name, type, description;
   Point domain_min, domain_max;
   double dp = 0, h_factor = 1.3;
+  double max_particles = 1e8;  // resolution.max_particles: scenes that would make more are refused
   PhysicsOptions physics;      // resolved: h, c0, B filled in
   double c0_coef = 0;          // c0 = c0_coef sqrt(g h_ref) unless physics.c0 given
   double reference_depth = 0;  // h_ref (m); default: the tallest fluid column

@@ -265,7 +265,12 @@ void Simulation::record_outputs(bool final_step) {
   const bool sampled_now = !gauges_.empty() && !gauges_.series().front().t.empty() && gauges_.series().front().t.back() >= state_.t;
   if (!gauges_.empty() && !sampled_now && (state_.t + eps >= sched_.next_gauge || final_step)) {
     gauges_.sample(state_);
-    while (sched_.next_gauge <= state_.t + eps) sched_.next_gauge += std::max(scene_.gauge_interval, 1e-12);
+    // 0: every step (stepping next_gauge by a tiny interval instead would loop dt/1e-12 times a step, and
+    // forever once t is large enough that the increment rounds away)
+    if (scene_.gauge_interval > 0)
+      while (sched_.next_gauge <= state_.t + eps) sched_.next_gauge += scene_.gauge_interval;
+    else
+      sched_.next_gauge = state_.t;
   }
   const bool snap_due = scene_.snapshot_interval > 0 && state_.t + eps >= sched_.next_snapshot;
   if (snap_due || (final_step && scene_.write_final_snapshot && (snapshots_.times().empty() || snapshots_.times().back() < state_.t))) {
