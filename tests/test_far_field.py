@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import copy
 import os
+import re
 from pathlib import Path
 
 import h5py
@@ -205,3 +206,117 @@ def test_diverging_solver_is_stopped_with_its_log(tmp_path):
     with pytest.raises(FarFieldError, match=r"diverged: its time step collapsed to 3e-14 s at t = 12\.5 s"):
         _run_solver(["bash", "-c", script], tmp_path, dict(os.environ), end_time=100.0, progress=False)
     assert _time.monotonic() - start < 30
+
+
+# ---- a far field that diverges or is stopped is reported with its log and never used -------------------
+
+@pytest.mark.parametrize("script, match", [
+    ("echo 'Time = 3'; echo 'Courant Number mean: 1 max: 2'; kill -TERM $$",
+     r"bash was stopped by SIGTERM at t = 3 s of 10 s \(killed or interrupted before the end time\)"),
+    ("echo 'Time = 3'; echo 'Courant Number mean: 1e50 max: 1e60'; kill -FPE $$",
+     r"bash diverged at t = 3 s of 10 s: it stopped on a floating-point exception \(SIGFPE\) with the Courant number at 1e\+60"),
+    ("echo 'Time = 4'; echo 'Courant Number mean: nan max: nan'; echo End",
+     r"bash diverged at t = 4 s of 10 s: it finished with the Courant number at nan"),
+    ("echo 'Time = 3'; echo 'deltaT = 0.01'; echo End", r"bash stopped early at t = 3 s of 10 s with exit status 0"),
+    ("echo 'Time = 3'; exit 7", r"bash -c .* failed \(exit 7\) at t = 3 s of 10 s"),
+    ("exit 0", r"bash stopped early before its first time step \(of 10 s\)"),
+])
+def test_solver_that_does_not_reach_the_end_time_is_an_error(tmp_path, script, match):
+    from workflows.far_field import _run_solver
+    with pytest.raises(FarFieldError, match=match) as err:
+        _run_solver(["bash", "-c", script], tmp_path, dict(os.environ), end_time=10.0, progress=False)
+    assert "the run is not used and nothing is cached; last 20 lines of" in str(err.value)
+
+
+def test_solver_that_reaches_the_end_time_is_accepted(tmp_path):
+    from workflows.far_field import _run_solver
+    script = "echo 'Time = 9.995'; echo 'deltaT = 0.01'; echo 'Courant Number mean: 0.1 max: 0.4'; echo End"
+    assert _run_solver(["bash", "-c", script], tmp_path, dict(os.environ), end_time=10.0, progress=False) >= 0
+
+
+def test_log_tail_folds_the_stack_trace(tmp_path):
+    from workflows.far_field import log_tail
+    log = tmp_path / "log"
+    log.write_text("\n".join([f"line {i}" for i in range(40)] + [f"#{i}  Foam::frame{i}() at ??:?" for i in range(12)]) + "\n")
+    tail = log_tail(log).splitlines()
+    assert len(tail) == 20 and tail[0] == "line 23" and tail[16] == "line 39"
+    assert tail[17:] == ["#0  Foam::frame0() at ??:?", "#1  Foam::frame1() at ??:?", "(10 more stack frames)"]
+
+
+def _tiny_run_with(monkeypatch, tmp_path, control: dict | None = None, kill_after_first_step: bool = False):
+    """run_far_field on the tiny scene with the case's controlDict changed after it is built, or with
+    interFoam sent SIGTERM once it has logged its first time step; returns the FarFieldError."""
+    import signal
+    import subprocess
+    import threading
+    import time
+
+    from workflows import far_field
+
+    monkeypatch.setenv("OWC_CACHE_DIR", str(tmp_path / "cache"))
+    if control:
+        real_build = far_field.build_case
+
+        def build(flume, case):
+            layout = real_build(flume, case)
+            d = ParsedParameterFile(str(case / "system" / "controlDict"))
+            for key, value in control.items():
+                d[key] = value
+            d.writeFile()
+            return layout
+        monkeypatch.setattr(far_field, "build_case", build)
+    if kill_after_first_step:
+        real_popen = subprocess.Popen
+
+        def popen(args, **kw):
+            proc = real_popen(args, **kw)
+            if args[0] == "interFoam":
+                log = Path(kw["cwd"]) / "log.interFoam"
+
+                def kill_when_running():
+                    deadline = time.monotonic() + 60
+                    while proc.poll() is None and time.monotonic() < deadline:
+                        if log.is_file() and log.read_bytes().count(b"\nTime = ") >= 3:
+                            proc.send_signal(signal.SIGTERM)
+                            return
+                        time.sleep(0.05)
+                threading.Thread(target=kill_when_running, daemon=True).start()
+            return proc
+        monkeypatch.setattr(far_field.subprocess, "Popen", popen)
+    out = tmp_path / "out"
+    with pytest.raises(FarFieldError) as err:
+        run_far_field(load_scene(TINY), out, progress=False)
+    # never a coupling file, never a cache entry that a later run would take as finished
+    assert not out.exists() or not any(out.iterdir())
+    assert not list((tmp_path / "cache").glob("**/run.json"))
+    failed = list((tmp_path / "cache").glob("far_field-*.failed"))
+    assert len(failed) == 1 and (failed[0] / "case" / "log.interFoam").is_file()
+    msg = str(err.value)
+    assert f"last 20 lines of {failed[0] / 'case' / 'log.interFoam'}:" in msg
+    return msg
+
+
+@pytest.mark.slow
+def test_diverging_interfoam_is_reported_with_its_log_and_not_cached(monkeypatch, tmp_path):
+    """A fixed deltaT of 0.5 s (Courant numbers in the thousands) blows the tiny flume up within a second:
+    OpenFOAM's NaN trap stops it with SIGFPE."""
+    msg = _tiny_run_with(monkeypatch, tmp_path, control={"adjustTimeStep": "no", "deltaT": 0.5})
+    assert re.search(r"interFoam diverged at t = [\d.]+ s of 24 s: it stopped on a floating-point exception "
+                     r"\(SIGFPE\) with the Courant number at \S+; reduce numerics.max_co", msg), msg
+    assert "Courant Number mean:" in msg and "Foam::sigFpe::sigHandler" in msg
+
+
+@pytest.mark.slow
+def test_interfoam_killed_mid_run_is_reported_and_not_cached(monkeypatch, tmp_path):
+    msg = _tiny_run_with(monkeypatch, tmp_path, kill_after_first_step=True)
+    assert re.search(r"interFoam was stopped by SIGTERM at t = [\d.e-]+ s of 24 s \(killed or interrupted", msg), msg
+    assert "Time = " in msg
+
+
+@pytest.mark.slow
+def test_interfoam_exiting_before_the_end_time_is_reported_and_not_cached(monkeypatch, tmp_path):
+    """interFoam exits with status 0 once it reaches its controlDict's endTime: one edited (or a stopAt
+    writeNow) ends the run early, and a short run must not pass for the scene's."""
+    msg = _tiny_run_with(monkeypatch, tmp_path, control={"endTime": 0.5})
+    assert re.search(r"interFoam stopped early at t = 0\.[45]\d* s of 24 s with exit status 0", msg), msg
+    assert "End" in msg.splitlines()

@@ -9,12 +9,14 @@ import argparse
 import hashlib
 import json
 import os
+import re
 import shutil
+import signal
 import subprocess
 import sys
 import time
 import tomllib
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -64,49 +66,132 @@ def _show_progress(progress: bool) -> bool:
     return progress and sys.stderr.isatty() and os.environ.get("CI", "").lower() != "true"
 
 
-def _last_time(log: Path, offset: int) -> tuple[float | None, float | None, int]:
-    """The last `Time = ` and `deltaT = ` written to `log` since byte `offset`, and the new offset."""
+@dataclass
+class SolverProgress:
+    """What the solver log says so far: the last `Time = `, `deltaT = ` and maximum Courant number."""
+    time: float | None = None
+    delta_t: float | None = None
+    courant: float | None = None
+    offset: int = 0  # bytes of whole lines read
+
+
+def _scan_log(log: Path, progress: SolverProgress) -> SolverProgress:
+    """Read the whole lines written to `log` since the last scan into `progress`."""
     with open(log, "rb") as f:
-        f.seek(offset)
+        f.seek(progress.offset)
         chunk = f.read()
     end = chunk.rfind(b"\n") + 1  # only whole lines
-    last = dt = None
     for line in chunk[:end].splitlines():
-        if line.startswith(b"Time = "):
-            last = float(line[7:])
-        elif line.startswith(b"deltaT = "):
-            dt = float(line[9:])
-    return last, dt, offset + end
+        try:
+            if line.startswith(b"Time = "):
+                progress.time = float(line[7:].split()[0])
+            elif line.startswith(b"deltaT = "):
+                progress.delta_t = float(line[9:])
+            elif line.startswith(b"Courant Number mean:"):
+                progress.courant = float(line.rsplit(b"max:", 1)[1])
+        except (ValueError, IndexError):
+            continue  # a line cut by a kill
+    progress.offset += end
+    return progress
+
+
+LOG_TAIL_LINES = 20
+_STACK_FRAME = re.compile(r"^#\d+\s")
+
+
+def log_tail(log: Path, lines: int = LOG_TAIL_LINES) -> str:
+    """The last `lines` lines of a solver log for an error message. OpenFOAM's stack trace after a signal
+    (a dozen `#n Foam::...` frames) is folded to its first two frames, so the lines before it, which say
+    what the solver was doing, stay in view."""
+    try:
+        text = log.read_text(errors="replace").splitlines()
+    except OSError as exc:
+        return f"(no log: {exc})"
+    k = len(text)
+    while k > 0 and _STACK_FRAME.match(text[k - 1]):
+        k -= 1
+    stack = text[k:]
+    if len(stack) > 2:
+        return "\n".join(text[:k][-(lines - 3):] + stack[:2] + [f"({len(stack) - 2} more stack frames)"])
+    return "\n".join(text[-lines:])
 
 
 # interFoam adapts deltaT to the Courant number; a step this many times below the end time means the
 # solution is diverging (velocities blowing up) and the run would never finish.
 COLLAPSED_STEP = 1e-9
+# A Courant number this large (with a fixed deltaT, or just before a crash) is a diverged solution.
+DIVERGED_COURANT = 1e3
+
+
+def _signal_name(code: int) -> str:
+    try:
+        return signal.Signals(code).name
+    except ValueError:
+        return f"signal {code}"
+
+
+def _solver_failure(args: list[str], rc: int, p: SolverProgress, end_time: float, log: Path) -> FarFieldError | None:
+    """None if the solver ran to end_time; else the error that says how it stopped, with its log tail.
+
+    Diverged: a floating-point exception (OpenFOAM traps NaN arithmetic with SIGFPE) or a Courant number
+    past DIVERGED_COURANT. Stopped: killed by another signal, or exited (even with status 0) before
+    end_time, e.g. after `stopAt writeNow`."""
+    at = f"at t = {p.time:g} s of {end_time:g} s" if p.time is not None else f"before its first time step (of {end_time:g} s)"
+    co = p.courant
+    exploded = co is not None and not (co <= DIVERGED_COURANT)  # NaN too
+    courant = f" with the Courant number at {co:.3g}" if co is not None else ""
+    mpi = Path(args[0]).name in ("mpirun", "mpiexec")
+    name = " ".join(args) if mpi else args[0]
+    if rc < 0 or (mpi and 128 < rc < 160):  # mpirun reports a rank's signal as 128 + signal
+        sig = _signal_name(-rc if rc < 0 else rc - 128)
+        if sig == "SIGFPE" or exploded:
+            what = (f"{name} diverged {at}: it stopped on a floating-point exception ({sig}){courant}; "
+                    "reduce numerics.max_co or refine the mesh")
+        else:
+            what = f"{name} was stopped by {sig} {at} (killed or interrupted before the end time)"
+    elif rc != 0:
+        what = f"{' '.join(args)} failed (exit {rc}) {at}{courant}" + (": the solution diverged" if exploded else "")
+    elif exploded:
+        what = f"{name} diverged {at}: it finished{courant}, so its fields are not a solution"
+    elif p.time is None or p.time < end_time - 0.51 * (p.delta_t or 0.0) - 1e-9 * max(end_time, 1.0):
+        what = (f"{name} stopped early {at} with exit status 0 (stopAt or endTime changed, or a "
+                f"write-and-stop signal), before the end time {end_time:g} s")
+    else:
+        return None
+    return FarFieldError(f"{what}; the run is not used and nothing is cached; last {LOG_TAIL_LINES} lines "
+                         f"of {log}:\n{log_tail(log)}")
 
 
 def _run_solver(args: list[str], case: Path, env: dict[str, str], end_time: float, progress: bool) -> float:
-    """Run the solver with its log in the case, a progress bar on simulated time; returns wall seconds."""
+    """Run the solver with its log in the case, a progress bar on simulated time; returns wall seconds.
+    A solver that diverges, is killed or interrupted, or stops before end_time raises FarFieldError."""
     log = case / "log.interFoam"
     start = time.monotonic()
     with open(log, "wb") as out, tqdm(total=round(end_time, 6), unit="s", desc="interFoam",
                                       disable=not _show_progress(progress), leave=False) as bar:
         proc = subprocess.Popen(args, cwd=case, env=env, stdout=out, stderr=subprocess.STDOUT)
-        offset, t_now = 0, 0.0
-        while proc.poll() is None:
-            time.sleep(0.5)
-            t, dt, offset = _last_time(log, offset)
-            if t is not None:
-                t_now = t
-                bar.update(round(t, 6) - bar.n)
-            if dt is not None and dt < COLLAPSED_STEP * end_time:
+        state = SolverProgress()
+        try:
+            while proc.poll() is None:
+                time.sleep(0.5)
+                _scan_log(log, state)
+                if state.time is not None:
+                    bar.update(round(state.time, 6) - bar.n)
+                if state.delta_t is not None and state.delta_t < COLLAPSED_STEP * end_time:
+                    proc.kill()
+                    proc.wait()
+                    raise FarFieldError(f"{args[0]} diverged: its time step collapsed to {state.delta_t:.3g} s at "
+                                        f"t = {state.time:g} s (of {end_time:g} s); the run is not used (no coupling "
+                                        f"file, nothing cached); last {LOG_TAIL_LINES} lines of {log}:\n{log_tail(log)}")
+        except BaseException:  # Ctrl-C or an error here: the solver must not run on unattended
+            if proc.poll() is None:
                 proc.kill()
                 proc.wait()
-                tail = log.read_text(errors="replace").splitlines()[-15:]
-                raise FarFieldError(f"{args[0]} diverged: its time step collapsed to {dt:.3g} s at t = {t_now:g} s "
-                                    f"(of {end_time:g} s); log {log}:\n" + "\n".join(tail))
-    if proc.returncode != 0:
-        tail = log.read_text(errors="replace").splitlines()[-15:]
-        raise FarFieldError(f"{' '.join(args)} failed (exit {proc.returncode}); log {log}:\n" + "\n".join(tail))
+            raise
+    _scan_log(log, state)
+    failure = _solver_failure(args, proc.returncode, state, end_time, log)
+    if failure:
+        raise failure
     return time.monotonic() - start
 
 
@@ -133,8 +218,30 @@ def run_interfoam(foam: OpenFOAM, case: Path, end_time: float, ranks: int, progr
     return _run_solver(solver, case, env, end_time, progress)
 
 
+def _check_output(case: Path) -> None:
+    """The coupling column's samples must be numbers: interFoam run without its NaN trap (FOAM_SIGFPE off)
+    carries a diverged solution through to the end."""
+    try:
+        layout = SamplingLayout.load(case)
+        col = read_column(case, np.asarray(layout.z_faces))
+    except (OSError, ValueError) as exc:  # FoamOutputError is a ValueError
+        raise FarFieldError(f"interFoam's sampled output cannot be read: {exc}; the run is not used and nothing is "
+                            f"cached; last {LOG_TAIL_LINES} lines of {case / 'log.interFoam'}:\n"
+                            f"{log_tail(case / 'log.interFoam')}") from None
+    for name, values in (("U", col.u), ("alpha.water", col.alpha)):
+        bad = ~np.all(np.isfinite(values.reshape(len(col.t), -1)), axis=1)
+        if bad.any():
+            raise FarFieldError(f"interFoam diverged: the coupling column's {name} is not finite from t = "
+                                f"{col.t[np.argmax(bad)]:g} s on; the run is not used and nothing is cached; last "
+                                f"{LOG_TAIL_LINES} lines of {case / 'log.interFoam'}:\n{log_tail(case / 'log.interFoam')}")
+
+
 def simulate(p: FarFieldPlan, foam: OpenFOAM, progress: bool) -> Path:
-    """The run folder for `p`: from the cache, or built and run into a temporary name then renamed."""
+    """The run folder for `p`: from the cache, or built and run into a temporary name then renamed.
+
+    Only a run that reached its end time with finite output is renamed into the cache (with run.json). A
+    failed one (diverged, killed, stopped early) is left as far_field-<hash>.failed, its log named in
+    the FarFieldError, and the next call runs it afresh."""
     run_dir = cache_root() / f"far_field-{case_hash(p, foam)}"
     if (run_dir / "run.json").is_file():
         return run_dir
@@ -145,7 +252,19 @@ def simulate(p: FarFieldPlan, foam: OpenFOAM, progress: bool) -> Path:
     case = tmp / "case"
     build_case(p.flume, case)
     ranks = p.flume.numerics.ranks
-    wall = run_interfoam(foam, case, p.flume.end_time, ranks, progress)
+    try:
+        wall = run_interfoam(foam, case, p.flume.end_time, ranks, progress)
+        _check_output(case)
+    except BaseException as exc:  # a FarFieldError, or Ctrl-C: nothing of it may look finished
+        failed = run_dir.with_name(f"{run_dir.name}.failed")
+        shutil.rmtree(failed, ignore_errors=True)
+        try:
+            tmp.rename(failed)
+        except OSError:
+            raise exc from None
+        if isinstance(exc, FarFieldError):
+            raise FarFieldError(str(exc).replace(str(tmp), str(failed))) from None
+        raise
     cells = p.flume.mesh().cells
     (tmp / "run.json").write_text(json.dumps({
         "wall_time_s": wall, "cells": cells, "ranks": ranks, "openfoam_version": foam.version,
