@@ -168,7 +168,7 @@ TEST(SceneFuzz, PolygonWithBoxCornersOrBoxWithPolygonIsRejected) {
 TEST(SceneFuzz, AbsurdSizesAreRefusedBeforeTheWork) {
   // a tank wall 10^9 m long (walls may lie outside the domain, so no domain check caught it)
   const std::string wall = error_of(kBase, {"wall[0].max=[1e9, 1.4]"});
-  EXPECT_TRUE(mentions(wall, "resolution.dp: resolution.dp = 0.05 m makes up to"));
+  EXPECT_TRUE(mentions(wall, "resolution.dp: 0.05 m makes up to"));
   EXPECT_TRUE(mentions(wall, "most of them in wall[0] (wall[0].min = [0, 0], wall[0].max = [1000000000, 1.4])"));
   EXPECT_TRUE(mentions(wall, "the limit is 100000000 (resolution.max_particles)"));
   // a dp a thousand times too small over the 1 m x 0.5 m column: 5e8 particles

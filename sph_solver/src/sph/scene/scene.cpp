@@ -820,7 +820,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
   const double max_particles = sc.max_particles;
   const std::string dp_text = "resolution.dp = " + fmt(dp) + " m";
   if (!(n_total <= max_particles))
-    fail_at("resolution.dp", dp_text + " makes up to " + fmt(n_total) + " particles, most of them in " + most_where +
+    fail_at("resolution.dp", fmt(dp) + " m makes up to " + fmt(n_total) + " particles, most of them in " + most_where +
                                  "; the limit is " + fmt(max_particles) +
                                  " (resolution.max_particles); raise dp or shrink " + most);
   // The neighbour grid: cells of 2h over the domain and every wall's reach.
@@ -852,7 +852,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
   }
   const double need = 200 * n_total + 8 * cells;
   if (memory > 0 && need > memory)
-    fail_at("resolution.dp", dp_text + " makes up to " + fmt(n_total) + " particles (most in " + most_where + ") and " + fmt(cells) +
+    fail_at("resolution.dp", fmt(dp) + " m makes up to " + fmt(n_total) + " particles (most in " + most_where + ") and " + fmt(cells) +
                                  " grid cells, about " + fmt(std::round(need / 1e8) / 10) + " GB, more than " + memory_from +
                                  " (" + fmt(std::round(memory / 1e8) / 10) + " GB); raise dp or shrink the domain");
   // Time steps: dt <= cfl h / c0, so the run takes at least t_end c0 / (cfl h) steps.
