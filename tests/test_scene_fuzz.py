@@ -131,6 +131,7 @@ def fuzz_results(sph_bin, fuzz_work):
     summary = {"seed": SEED, "mutants": len(results), "valid": total["valid"], "errors": total["error"],
                "usage_errors": total["usage"], "other": total["other"],
                "problems": sum(r["problem"] is not None for r in results), "wall_s": round(wall, 1),
+               "cpu_s": round(sum(r["cpu_s"] for r in results), 1),
                "max_cpu_s": round(max(r["cpu_s"] for r in results), 2),
                "max_rss_mb": round(max(r["rss_mb"] for r in results)),
                "by_operator": {op: dict(c) for op, c in sorted(by_op.items())},
@@ -139,7 +140,8 @@ def fuzz_results(sph_bin, fuzz_work):
     (work / "scene_fuzz_summary.json").write_text(json.dumps(summary, indent=1))
     print(f"\nscene fuzz: {summary['mutants']} mutants, {summary['valid']} valid, {summary['errors']} scene errors, "
           f"{summary['usage_errors']} usage errors, {summary['other']} other, {summary['problems']} problems in "
-          f"{summary['wall_s']} s (at most {summary['max_cpu_s']} s CPU, {summary['max_rss_mb']} MB a check); "
+          f"{summary['wall_s']} s ({summary['cpu_s']} s CPU; at most {summary['max_cpu_s']} s and {summary['max_rss_mb']} MB "
+          f"a check); "
           f"summary {work / 'scene_fuzz_summary.json'}")
     return results, summary
 
