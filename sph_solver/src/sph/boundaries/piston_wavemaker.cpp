@@ -188,7 +188,7 @@ std::string PistonWavemaker::refusal() const {
   const double L = 2 * kPiD / k_;
   if (spec_.height / L <= limit) return "";
   std::ostringstream s;
-  s << "height = " << spec_.height << " m at period " << spec_.period << " s in " << spec_.depth
+  s << spec_.height << " m at period " << spec_.period << " s in " << spec_.depth
     << " m of water is steeper (H/L = " << spec_.height / L << ") than the breaking limit H/L = 0.142 tanh(kh) = "
     << limit << " (Miche 1944): such a wave breaks at the paddle; the largest height accepted here is "
     << limit * L << " m";
