@@ -10,7 +10,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 SPH_SOURCES := $(shell find sph_solver -type f \( -name '*.cpp' -o -name '*.hpp' -o -name 'CMakeLists.txt' \) 2>/dev/null)
 PYTEST_ARGS ?=
 
-.PHONY: setup apt venv solver test run bench bench-sph bench-mpi validate study-resonance study-resolution study-rough clean distclean
+.PHONY: setup apt venv solver test run bench bench-sph bench-mpi bench-accuracy stress validate study-resonance study-resolution study-rough clean distclean
 
 setup: apt venv solver
 
@@ -49,10 +49,20 @@ bench-sph: setup
 # 1-rank overhead; bench/mpi_throughput.json and .png.
 bench-mpi: setup $(BUILD)-plain/bin/sph
 	$(PY) -m workflows bench mpi
+# Run time against error for the chamber at T = 7 s (SPH coupled and full-domain, RANS at three meshes and two
+# time schemes): bench/accuracy.json, bench/accuracy.png, bench/accuracy/index.html; QUICK=1 for coarse sizes.
+bench-accuracy: setup
+	$(PY) -m workflows bench accuracy $(if $(QUICK),--quick)
+
 $(BUILD)-plain/bin/sph: sph_solver/CMakeLists.txt $(SPH_SOURCES)
 	cmake -S sph_solver -B $(BUILD)-plain -G Ninja $(CMAKE_FLAGS) -DSPH_WITH_MPI=OFF -DSPH_WITH_TESTS=OFF
 	cmake --build $(BUILD)-plain --parallel
 	@touch $@
+
+# The SPH stability suite (scenes/stress/): stress/results.json and stress/index.html; QUICK=1 for the
+# quick variants, JOBS=N cases at a time. Fails only when a case expected to be stable is not.
+stress: setup
+	$(PY) -m workflows stress $(if $(QUICK),--quick) $(if $(JOBS),--jobs $(JOBS))
 
 # Full-resolution validation cases (not in CI): validation/<case>.json and a plot per case.
 validate: setup

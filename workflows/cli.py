@@ -51,6 +51,10 @@ def cmd_main(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    if args.what == "accuracy":
+        from .bench_accuracy import run_bench_accuracy
+        print(f"wrote {run_bench_accuracy(REPO_ROOT / 'bench', quick=args.quick, threads=args.threads)}")
+        return 0
     if args.what == "mpi":
         from .bench_mpi import bench_mpi
         bench_mpi(REPO_ROOT / "bench" / "mpi_throughput.json", quick=args.quick)
@@ -85,6 +89,25 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0 if all(r.get("status") == "ok" for r in results) else 3
 
 
+def cmd_stress(args: argparse.Namespace) -> int:
+    from .stress import OUT, run_stress
+    rows, page = run_stress(args.out or OUT, quick=args.quick, only=args.case, jobs=args.jobs, threads=args.threads)
+    for r in rows:
+        extra = "; ".join(r.get("failures") or []) or (r["status"] if not r.get("completed") else "")
+        print(f"  {r['verdict']:20s} {r['name']:20s} {_fmt_stress(r)} {extra}")
+    failed = [r["name"] for r in rows if r["verdict"] == "FAIL"]
+    print(f"stress: {len(rows)} cases, {len(failed)} expected-stable failed{': ' + ', '.join(failed) if failed else ''}; "
+          f"{page}")
+    return 3 if failed else 0
+
+
+def _fmt_stress(r: dict) -> str:
+    if not r.get("completed"):
+        return ""
+    return (f"max|drho| {r['worst_density_deviation']:.3g}, vmax {r['max_speed']:.3g} m/s, lost {r['particles_lost']}, "
+            f"{r['wall_time_s']:.0f} s")
+
+
 def cmd_clean(args: argparse.Namespace) -> int:
     shutil.rmtree(RUNS, ignore_errors=True)
     print(f"removed {RUNS}")
@@ -104,8 +127,9 @@ def parser() -> argparse.ArgumentParser:
     m.add_argument("--threads", type=int, default=None)
     m.set_defaults(func=cmd_main)
     b = sub.add_parser("bench", help="benchmarks (make bench)")
-    b.add_argument("what", choices=["sph", "mpi"])
-    b.add_argument("--quick", action="store_true", help="short spans, for a smoke test")
+    b.add_argument("what", choices=["sph", "mpi", "accuracy"])
+    b.add_argument("--quick", action="store_true", help="short spans / coarse resolutions")
+    b.add_argument("--threads", type=int, default=None, help="OpenMP threads per SPH run (accuracy)")
     b.set_defaults(func=cmd_bench)
     v = sub.add_parser("validate", help="full-resolution validation cases (make validate)")
     v.add_argument("which", nargs="*", default=[], help="cases to run (default: all)")
@@ -119,6 +143,13 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--slurm", action="store_true", help="write a SLURM job-array script instead of running")
     s.add_argument("--case", type=int, default=None, help="run only this case (a job-array task)")
     s.set_defaults(func=cmd_sweep)
+    st = sub.add_parser("stress", help="the SPH stability suite (make stress)")
+    st.add_argument("--quick", action="store_true", help="the quick variants (seconds to a minute each)")
+    st.add_argument("--case", action="append", default=None, metavar="NAME", help="run only this case (repeatable)")
+    st.add_argument("--out", type=Path, default=None, help="default: stress/")
+    st.add_argument("--jobs", type=int, default=None, help="cases at a time (default: cores / threads)")
+    st.add_argument("--threads", type=int, default=1, help="OpenMP threads per case")
+    st.set_defaults(func=cmd_stress)
     c = sub.add_parser("clean", help="remove run folders and caches")
     c.set_defaults(func=cmd_clean)
     return p

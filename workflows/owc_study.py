@@ -19,12 +19,14 @@ from __future__ import annotations
 
 import copy
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import h5py
 import numpy as np
+
+from foam_cases.owc_chamber.config import DEFAULT_NUMERICS
 
 from .analysis import (fit_harmonics, group_velocity, lowpass_zero_phase, phase_lag_from_fits,
                        separate_mansard_funke, zero_crossing_heights)
@@ -47,6 +49,7 @@ class ChamberSpec:
     dp: float = 0.2                     # SPH particle size (m)
     rans_cells_per_height: float = 10.0
     rans_mesh_level: int = 0
+    rans_time_scheme: str = "CrankNicolson"  # or "Euler"
     analysis_periods: float = 4.0
     mode: str = "flux_piston"           # SPH coupling mode
     far_field_dp: float = 0.1           # the far field's mesh rule (10 cells per H)
@@ -175,11 +178,13 @@ def run_case(spec: ChamberSpec, out_dir: Path, progress: bool = True, threads: i
                      **chamber_metrics(s, t_inc, eta_inc, spec.period, g.depth, window)})
     if "rans" in models:
         case = foam_case_config(g, spec.height, spec.period, cells_per_height=spec.rans_cells_per_height,
-                                mesh_level=spec.rans_mesh_level, end_periods=spec.end_time / spec.period)
+                                mesh_level=spec.rans_mesh_level, end_periods=spec.end_time / spec.period,
+                                numerics=replace(DEFAULT_NUMERICS, time_scheme=spec.rans_time_scheme))
         r = run_owc_rans(case, progress=progress)
         s = ModelSeries(t=r.t, eta_in=r.eta_in, eta_out=r.eta_out, eta_reflection=list(r.eta_reflection),
                         x_reflection=list(r.x_reflection), force_front=r.force_front, force_back=r.force_back)
         rows.append({"model": "rans", **base, "cells": r.cells, "mesh_level": spec.rans_mesh_level,
+                     "time_scheme": spec.rans_time_scheme,
                      "cells_per_height": spec.rans_cells_per_height, "status": "ok", "wall_time_s": r.wall_time_s,
                      "run_dir": str(r.run_dir), **chamber_metrics(s, t_inc, eta_inc, spec.period, g.depth, window)})
     for row in rows:

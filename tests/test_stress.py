@@ -1,0 +1,71 @@
+"""The stability suite (workflows/stress.py, `make stress`): its quick subset, and that a failing or
+rejected case becomes a diagnosed row while the suite carries on."""
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import pytest
+
+from workflows import stress
+
+QUICK_SUBSET = ("still_water", "dam_break_wall", "cfl_1")
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("stress")
+    cases = {c.name: c for c in stress.stress_cases()}
+    broken = replace(cases["dam_break_wall"], name="dam_break_narrow_band",
+                     overrides=("physics.density_band=[995.0, 1005.0]",))
+    too_steep = replace(cases["steep_flume"], name="too_steep",
+                        overrides=(f"wall[1].motion.height={1.02 * stress.steepest_height() / stress.STEEPNESS_MARGIN:.4f}",))
+    rows, page = stress.run_stress(out, quick=True, jobs=2, cases=[cases[n] for n in QUICK_SUBSET] + [broken, too_steep])
+    return {r["name"]: r for r in rows}, out, page
+
+
+def test_dam_break_against_the_wall_is_stable(quick):
+    r = quick[0]["dam_break_wall"]
+    assert r["verdict"] == "pass", r["failures"]
+    assert r["mass_error"] < 1e-12 and r["particles_lost"] == 0
+    assert 0 < r["dt_min"] <= r["dt_max"]
+    # it dissipates energy (measured 24 % of its initial potential energy by T* = 7.5), never gains it
+    assert -0.35 < r["energy_change"] < -0.1
+
+
+@pytest.mark.xfail(strict=True, reason="open (issues 4 and 9): with the wave scenes' physics (quadratic kernel, "
+                   "laminar + SPS, no density diffusion) still water gains kinetic energy exponentially; measured "
+                   "1.2e-3 of its potential energy after 20 s (limit 1e-4). Strict: this fails once it is fixed.")
+def test_still_water_stays_at_rest(quick):
+    r = quick[0]["still_water"]
+    assert r["completed"] and r["mass_error"] < 1e-12 and r["particles_lost"] == 0
+    assert r["verdict"] == "pass", r["failures"]
+
+
+def test_large_cfl_is_explored_not_failed(quick):
+    r, _, _ = quick
+    assert not r["cfl_1"]["expect_stable"]
+    assert r["cfl_1"]["verdict"].startswith("explored")
+
+
+def test_a_run_that_goes_unstable_is_a_diagnosed_failure(quick):
+    r = quick[0]["dam_break_narrow_band"]
+    assert r["verdict"] == "FAIL" and not r["completed"]
+    assert r["status"].startswith("unstable: density outside the band")
+    assert "particle id" in r["status"] and "step" in r["status"]
+
+
+def test_a_rejected_scene_is_a_row_naming_the_key(quick):
+    r = quick[0]["too_steep"]
+    assert r["status"].startswith("rejected:")
+    assert "motion.height" in r["status"] and "breaking limit" in r["status"]
+
+
+def test_results_and_page(quick):
+    rows, out, page = quick
+    data = json.loads((out / "results.json").read_text())
+    assert {c["name"] for c in data["cases"]} == set(rows)
+    assert data["cfl"]["largest_completed"] == 1.0
+    text = page.read_text()
+    assert "dam_break_narrow_band" in text and "Failures" in text
+    assert list(out.glob("group_*.png"))
