@@ -237,16 +237,23 @@ class CoupledStages:
     sph_cached: bool
 
 
-def run_stages(scene: dict, out_dir: Path, progress: bool, threads: int | None = None,
-               source: str = "scene") -> CoupledStages:
-    """Far field, then the SPH near field, each from its cache when its inputs are unchanged; the stage
-    folders are out_dir/far_field and out_dir/near_field (a link into the cache)."""
+def run_far_field_stage(scene: dict, out_dir: Path, progress: bool, source: str = "scene") -> tuple[CoupledPlan, Path]:
+    """The far-field stage alone (from its cache when unchanged) into out_dir/far_field; returns the plan and
+    its coupling.h5. The SPH scene is checked first, so that a bad scene fails before the far field runs."""
     p = plan_coupled(scene, source)
     out_dir.mkdir(parents=True, exist_ok=True)
     _check_sph_scene(p, out_dir)
     ff_dir = out_dir / "far_field"
     run_far_field(p.far_field_scene, ff_dir, progress=progress)
-    coupling = ff_dir / "coupling.h5"
+    return p, ff_dir / "coupling.h5"
+
+
+def run_stages(scene: dict, out_dir: Path, progress: bool, threads: int | None = None,
+               source: str = "scene") -> CoupledStages:
+    """Far field, then the SPH near field, each from its cache when its inputs are unchanged; the stage
+    folders are out_dir/far_field and out_dir/near_field (a link into the cache)."""
+    p, coupling = run_far_field_stage(scene, out_dir, progress, source)
+    ff_dir = coupling.parent
     sph_dir, result = _sph_stage(p, coupling, threads)
     _link(out_dir / "near_field", sph_dir)
     summary = json.loads((sph_dir / "summary.json").read_text())

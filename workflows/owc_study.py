@@ -31,7 +31,7 @@ from foam_cases.owc_chamber.config import DEFAULT_NUMERICS
 from .analysis import (fit_harmonics, group_velocity, lowpass_zero_phase, phase_lag_from_fits,
                        separate_mansard_funke, zero_crossing_heights)
 from .chamber import ChamberGeometry, chamber_geometry, foam_case_config, standalone_scene
-from .coupled import run_stages
+from .coupled import run_far_field_stage, run_stages
 from .owc_rans import run_owc_rans
 
 __all__ = ["ChamberSpec", "ModelSeries", "chamber_metrics", "coupled_chamber_scene", "run_case"]
@@ -168,8 +168,13 @@ def run_case(spec: ChamberSpec, out_dir: Path, progress: bool = True, threads: i
     rows: list[dict[str, Any]] = []
     base = {"T": spec.period, "H": spec.height}
     t0 = time.perf_counter()
-    stages = run_stages(coupled_chamber_scene(spec), out_dir / "coupled", progress, threads)
-    t_inc, eta_inc = _incident(stages.coupling)
+    # the far field is every model's incident wave; the SPH near field runs only when the SPH is asked for
+    if "sph" in models:
+        stages = run_stages(coupled_chamber_scene(spec), out_dir / "coupled", progress, threads)
+        coupling = stages.coupling
+    else:
+        _, coupling = run_far_field_stage(coupled_chamber_scene(spec), out_dir / "coupled", progress)
+    t_inc, eta_inc = _incident(coupling)
     if "sph" in models:
         s = _sph_series(stages.sph_dir / "gauges.h5", g)
         rows.append({"model": "sph", **base, "dp": spec.dp, "mode": spec.mode, "status": "ok",

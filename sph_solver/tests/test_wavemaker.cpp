@@ -67,25 +67,18 @@ TEST(Wavemaker, WarnsOutsideTheTheorysRange) {
   EXPECT_FALSE(PistonWavemaker(s).warnings().empty());
 }
 
-// Steeper than Miche's limit is refused with the largest height that would be accepted; at that height
-// the wave is accepted (with the near-breaking warning).
-TEST(Wavemaker, RefusesWavesSteeperThanTheBreakingLimit) {
+// Miche's limit (the scene refuses steeper waves, scene.cpp): the near-breaking warning from 80 % of it,
+// none for a user's signal.
+TEST(Wavemaker, BreakingLimitAndItsWarning) {
   PistonSpec s = flume(PistonSpec::Theory::Biesel);
   const PistonWavemaker ok(s);
-  EXPECT_TRUE(ok.refusal().empty());
   const double L = 2 * M_PI / ok.wavenumber();
-  const double h_max = 0.142 * std::tanh(ok.wavenumber() * s.depth) * L;
-  EXPECT_NEAR(ok.breaking_steepness() * L, h_max, 1e-12);
-  s.height = 1.01 * h_max;
-  const std::string why = PistonWavemaker(s).refusal();
-  EXPECT_NE(why.find("breaking limit"), std::string::npos) << why;
-  EXPECT_NE(why.find("largest height accepted"), std::string::npos) << why;
-  s.height = 0.999 * h_max;
-  EXPECT_TRUE(PistonWavemaker(s).refusal().empty());
+  EXPECT_NEAR(ok.breaking_steepness(), 0.142 * std::tanh(ok.wavenumber() * s.depth), 1e-12);
+  EXPECT_TRUE(ok.warnings().empty());
+  s.height = 0.9 * ok.breaking_steepness() * L;
   EXPECT_FALSE(PistonWavemaker(s).warnings().empty());
-  s.theory = PistonSpec::Theory::Series;  // a user's signal has no regular-wave limit
-  s.height = 10 * h_max;
-  EXPECT_TRUE(PistonWavemaker(s).refusal().empty());
+  s.theory = PistonSpec::Theory::Series;
+  EXPECT_EQ(PistonWavemaker(s).breaking_steepness(), 0);
 }
 
 // An elevation excess at the wave frequency is met by a paddle velocity -G times it, through the

@@ -182,19 +182,6 @@ double PistonWavemaker::breaking_steepness() const {
   return 0.142 * std::tanh(k_ * spec_.depth);
 }
 
-std::string PistonWavemaker::refusal() const {
-  const double limit = breaking_steepness();
-  if (limit <= 0) return "";
-  const double L = 2 * kPiD / k_;
-  if (spec_.height / L <= limit) return "";
-  std::ostringstream s;
-  s << spec_.height << " m at period " << spec_.period << " s in " << spec_.depth
-    << " m of water is steeper (H/L = " << spec_.height / L << ") than the breaking limit H/L = 0.142 tanh(kh) = "
-    << limit << " (Miche 1944): such a wave breaks at the paddle; the largest height accepted here is "
-    << limit * L << " m";
-  return s.str();
-}
-
 std::vector<std::string> PistonWavemaker::warnings() const {
   std::vector<std::string> w;
   if (spec_.theory == PistonSpec::Theory::Series || k_ <= 0) return w;

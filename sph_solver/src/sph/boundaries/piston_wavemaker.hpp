@@ -81,9 +81,6 @@ class PistonWavemaker {
   // Miche (1944) breaking limit H/L = 0.142 tanh(kh) of a regular wave; 0 for series or coupled paddles.
   double breaking_steepness() const;
   std::vector<std::string> warnings() const;
-  // Why the wave cannot be generated (steeper than the breaking limit: it breaks at the paddle and no
-  // regular-wave theory describes it), or "" if it can.
-  std::string refusal() const;
   const PistonSpec& spec() const { return spec_; }
 
   // State for checkpoints and logs.

@@ -731,8 +731,6 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
       if (w.region.shape != Region::Shape::Box)
         fail_at(at + ".shape", "a piston (wall \"" + w.name + "\") must be a box; its face is the box's max x");
       const PistonWavemaker maker(ps);
-      if (const std::string why = maker.refusal(); !why.empty())
-        fail_at(at + ".motion.height", "wall \"" + w.name + "\": " + why);
       for (const std::string& warn : maker.warnings()) sc.warnings.push_back("wall \"" + w.name + "\": " + warn);
       travel = 2 * maker.stroke() + 2 * ps.depth;
     }
