@@ -90,6 +90,9 @@ def test_dam_break_on_two_ranks_matches_one_rank(dam: dict[str, Path]) -> None:
     for key in ("particles", "fluid_particles", "boundary_particles", "steps", "particles_lost"):
         assert s2[key] == s1[key], key
     assert s2["mass_error"] == pytest.approx(s1["mass_error"], abs=1e-12)
+    # Reduced over ranks every step: the largest speed of the run, not only the last step's.
+    assert s1["max_speed"] >= s1["final_max_speed"] * (1 - 1e-6) > 0  # float speeds against doubles
+    assert s2["max_speed"] == pytest.approx(s1["max_speed"], rel=1e-4)
     mpi = s2["mpi"]
     assert mpi["rebalances"] >= 10 and mpi["migrated"] > 0 and mpi["mean_ghosts_per_rank"] > 0
     assert 0 < mpi["slab_cuts"][1] < mpi["slab_cuts"][2]

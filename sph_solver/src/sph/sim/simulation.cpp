@@ -248,10 +248,11 @@ std::string Simulation::check_stability(double dt) {
   }
   if (slabs_) {
     // One reduction: the lowest rank with a bad particle (the first in the global cell order, as on one
-    // rank), the density deviation, whether fluid is left anywhere. Every rank then stops with its message.
+    // rank), the density deviation, whether fluid is left anywhere, the largest speed. Every rank then stops
+    // with its message.
     const int ranks = comm_.size();
     double v[4] = {why.empty() ? 0.0 : static_cast<double>(ranks - comm_.rank()), static_cast<double>(worst_dev),
-                   fluid_left > 0 ? 1.0 : 0.0};
+                   fluid_left > 0 ? 1.0 : 0.0, std::isfinite(worst_v2) ? static_cast<double>(worst_v2) : 0.0};
     comm_.max(v, 4);
     worst_v2 = static_cast<real>(v[3]);
     worst_dev = static_cast<real>(v[1]);
