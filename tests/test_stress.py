@@ -33,10 +33,9 @@ def test_dam_break_against_the_wall_is_stable(quick):
     assert -0.35 < r["energy_change"] < -0.1
 
 
-@pytest.mark.xfail(strict=True, reason="open (issues 4 and 9): with the wave scenes' physics (quadratic kernel, "
-                   "laminar + SPS, no density diffusion) still water gains kinetic energy exponentially; measured "
-                   "1.2e-3 of its potential energy after 20 s (limit 1e-4). Strict: this fails once it is fixed.")
 def test_still_water_stays_at_rest(quick):
+    # With the wave scenes' former physics (quadratic kernel at h = 1.3 dp, no density diffusion) this
+    # failed: kinetic energy 1.2e-3 of the potential energy after 20 s (limit 1e-4), 319 kJ/m after 60 s.
     r = quick[0]["still_water"]
     assert r["completed"] and r["mass_error"] < 1e-12 and r["particles_lost"] == 0
     assert r["verdict"] == "pass", r["failures"]

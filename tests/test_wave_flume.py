@@ -1,9 +1,10 @@
 """Short, coarse variants of the piston-flume validation (scenes/wave_flume.toml and
 scenes/wave_reflection.toml; the full-resolution checks run in `make validate`).
 
-At H/dp = 4 the SPH wave loses height (about 8 % per wavelength with laminar+SPS, measured here), so these
-variants check generation, phase, absorption and drift near the paddle with the tolerances stated beside
-each assertion; the issue's ±5 % criteria apply at H/dp >= 10 in `make validate`."""
+At H/dp = 4 (Wendland C2, h = 1.7 dp, Antuono's delta-SPH, the scenes' physics) the SPH wave keeps its
+height along the flume (1.95-2.01 m from 0.5 to 2 L over 56 s, measured); these variants check generation,
+phase, absorption and drift near the paddle with the tolerances stated beside each assertion, wider than
+the issue's criteria, which apply at H/dp >= 10 in `make validate`."""
 from __future__ import annotations
 
 import json
@@ -39,12 +40,12 @@ def test_flume_generates_the_target_wave_near_the_paddle(flume_run: Path) -> Non
         x = float(g.attrs["position"][0])
         t, eta = g["t"][:], g["value"][:]
     fit = fit_harmonics(t, eta, T, window=(2 * T + x / 6.5, t[-1]))
-    # Coarse tolerance: measured -10 % at H/dp = 4 (generation and decay up to 0.5 L); full criterion +-5 %.
-    assert 0.75 * H < fit.height < 1.05 * H, fit.height
+    # Coarse tolerance: measured -3.1 % at H/dp = 4 (generation and decay up to 0.5 L); full criterion +-5 %.
+    assert 0.9 * H < fit.height < 1.05 * H, fit.height
     # Phase against linear theory, eta = H/2 cos(wt - kx): the paddle's wave arrives on time.
     k = float(wavenumber(2 * np.pi / T, DEPTH))
     lag = np.degrees(fit.phases[0] - k * x)
-    assert abs((lag + 180) % 360 - 180) < 20, lag
+    assert abs((lag + 180) % 360 - 180) < 20, lag  # measured -2.9 degrees
 
 
 def test_flume_paddle_stays_centred_and_absorbs_quietly(flume_run: Path) -> None:
@@ -53,7 +54,8 @@ def test_flume_paddle_stays_centred_and_absorbs_quietly(flume_run: Path) -> None
         assert p.attrs["kind"] == "paddle"
         x, corr, u = p["value"][:], p["correction"][:], p["velocity"][:]
     stroke = 1.9464  # Biesel, T = 7 s, h = 10 m
-    assert abs(np.mean(x)) < 0.15 * stroke  # coarse tolerance; the full criterion is 5 % (wave_reflection)
+    # Measured at H/dp = 4: mean +0.6 % of the stroke, correction rms 3.8 % of the largest paddle speed.
+    assert abs(np.mean(x)) < 0.05 * stroke  # the full criterion (wave_reflection)
     assert np.sqrt(np.mean(corr**2)) < 0.1 * np.max(np.abs(u))  # absorption trims, it does not drive
 
 
@@ -73,9 +75,10 @@ def test_absorbing_paddle_facing_a_wall(tmp_path: Path) -> None:
     c = wave_reflection.analyse(out, height=H, period=T, depth=DEPTH, stroke=1.9464,
                                 gauges=["eta_a", "eta_b", "eta_c"], last_periods=4)
     assert c.particles_lost == 0
-    # Measured here at H/dp = 4: wall reflection 0.76 (includes the wave's decay over 3 L of travel),
-    # re-reflection 0.18, paddle mean -17 % of the stroke, mean level at the gauges +0.20 m.
-    assert c.wall_reflection > 0.6, c                 # the wall really reflects
-    assert c.re_reflection < 0.3, c                   # coarse tolerance; full criterion 10 %
-    assert abs(c.paddle_mean_over_stroke) < 0.3, c    # coarse tolerance; full criterion 5 %
-    assert abs(c.mean_level_change) < 0.03 * DEPTH, c # coarse tolerance; full criterion 0.5 %
+    # Measured here at H/dp = 4: wall reflection 0.90 (includes the wave's decay over 3 L of travel),
+    # re-reflection 0.12, paddle mean +0.7 % of the stroke, mean level at the gauges +0.036 m (0.36 % of the
+    # depth). With the former physics (quadratic kernel, no density diffusion): 0.76, 0.18, -17 %, +0.20 m.
+    assert c.wall_reflection > 0.8, c                 # the wall really reflects
+    assert c.re_reflection < 0.2, c                   # coarse tolerance; full criterion 10 %
+    assert abs(c.paddle_mean_over_stroke) < 0.05, c   # the full criterion
+    assert abs(c.mean_level_change) < 0.005 * DEPTH, c  # the full criterion

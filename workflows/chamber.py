@@ -153,7 +153,9 @@ def merge_scene(scene: dict, parts: dict[str, list[dict]]) -> dict:
     return merged
 
 
-# As scenes/wave_flume.toml, where they were measured to carry the wave (see its comments).
+# The former wave-scene physics (README, piston flume): the quadratic kernel at h = 1.3 dp without density
+# diffusion gains energy and raises the mean level; scenes/wave_flume.toml moved to Wendland C2 at h = 1.7 dp
+# with antuono2010, but the chamber's walls are MIN_WALL_PARTICLES thick, under that kernel's 2h = 3.4 dp.
 SPH_PHYSICS = {"kernel": "quadratic", "viscosity": "laminar_sps", "density_diffusion": "none", "c0_coef": 10}
 
 

@@ -95,7 +95,9 @@ def stress_cases() -> list[StressCase]:
             # water thrown over the walls or above the domain top leaves the domain: counted, not a failure
             limits=Limits(max_particles_lost=None),
             note="breaking, impact on the front wall and overtopping into the chamber at the larger heights"))
-    cases.append(StressCase("still_water", "still water", "still_water.toml", (), quick=("time.end=20",),
+    # Quick: 60 s, past the start's settling (Wendland C2, h = 1.7 dp: kinetic energy 1.2e-4 of the potential
+    # energy at 20 s, 1.9e-6 at 60 s).
+    cases.append(StressCase("still_water", "still water", "still_water.toml", (), quick=("time.end=60",),
                             energy_defined=True, limits=at_rest, note="1,000 s at rest, the wave scenes' physics"))
     cases.append(StressCase("still_water_jitter", "still water", "still_water.toml", ("fluid[0].jitter=0.1",),
                             quick=("time.end=20",), energy_defined=True,

@@ -1,5 +1,6 @@
 // Pair terms: momentum conservation (antisymmetric pair forces) for every physics combination,
-// volume-weighted conservation of the delta-SPH term, and the hydrostatic neutrality of Fourtakas et al.
+// volume-weighted conservation of the delta-SPH terms, the hydrostatic neutrality of Fourtakas et al. and
+// the neutrality of Antuono et al.'s term on any linear density field, with the kernel cut or not.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -74,19 +75,47 @@ INSTANTIATE_TEST_SUITE_P(
     AllPhysics, PairForces,
     ::testing::Combine(::testing::Values(KernelKind::Quadratic, KernelKind::WendlandC2, KernelKind::CubicSpline),
                        ::testing::Values(ViscosityKind::Artificial, ViscosityKind::Laminar, ViscosityKind::LaminarSps),
-                       ::testing::Values(DiffusionKind::None, DiffusionKind::Molteni2009, DiffusionKind::Fourtakas2019)));
+                       ::testing::Values(DiffusionKind::None, DiffusionKind::Molteni2009, DiffusionKind::Fourtakas2019,
+                                         DiffusionKind::Antuono2010)));
 
-TEST(DensityDiffusion, MolteniConservesVolumeWeightedDensity) {
-  Cloud c = random_cloud(KernelKind::Quadratic, ViscosityKind::Artificial, DiffusionKind::Molteni2009, 0, 3);
+class DeltaTerms : public ::testing::TestWithParam<DiffusionKind> {};
+
+TEST_P(DeltaTerms, ConserveVolumeWeightedDensityAndSmoothNoise) {
+  Cloud c = random_cloud(KernelKind::Quadratic, ViscosityKind::Artificial, GetParam(), 0, 3);
   for (std::size_t i = 0; i < c.p.size(); ++i) c.p.vx[i] = c.p.vz[i] = 0;  // leaves only the diffusion term
   const Derivatives d = evaluate(c);
-  double sum = 0, scale = 0;
+  double sum = 0, scale = 0, variance_rate = 0;
   for (std::size_t i = 0; i < c.p.size(); ++i) {
-    sum += c.p.mass[i] / c.p.rho[i] * d.drho[i];
-    scale += c.p.mass[i] / c.p.rho[i] * std::abs(d.drho[i]);
+    const double v = c.p.mass[i] / c.p.rho[i];
+    sum += v * d.drho[i];
+    scale += v * std::abs(d.drho[i]);
+    variance_rate += v * (c.p.rho[i] - 1000) * d.drho[i];
   }
   ASSERT_GT(scale, 0);
   EXPECT_LT(std::abs(sum) / scale, 1e-5);
+  EXPECT_LT(variance_rate, 0);  // a random density field is diffused: its spread shrinks
+}
+
+INSTANTIATE_TEST_SUITE_P(Diffusion, DeltaTerms, ::testing::Values(DiffusionKind::Molteni2009, DiffusionKind::Antuono2010));
+
+TEST(DensityDiffusion, AntuonoIsNeutralOnLinearDensityFields) {
+  // A jittered block with a density linear in x and z: every particle near the block's edges has a cut
+  // kernel. The renormalised gradient is exact there, so Antuono's term vanishes to round-off everywhere;
+  // Molteni's diffuses the gradient at the edges.
+  auto worst_rate = [](DiffusionKind kind) {
+    Cloud c = random_cloud(KernelKind::Quadratic, ViscosityKind::Artificial, kind, 0, 11);
+    for (std::size_t i = 0; i < c.p.size(); ++i) {
+      c.p.vx[i] = c.p.vz[i] = 0;
+      c.p.rho[i] = static_cast<real>(1000 + 40 * c.p.x[i] - 60 * c.p.z[i]);  // kg/m^3, x and z in m
+    }
+    const Derivatives d = evaluate(c);
+    double worst = 0;
+    for (std::size_t i = 0; i < c.p.size(); ++i) worst = std::max(worst, double(std::abs(d.drho[i])));
+    return worst;
+  };
+  const double molteni = worst_rate(DiffusionKind::Molteni2009), antuono = worst_rate(DiffusionKind::Antuono2010);
+  EXPECT_GT(molteni, 1.0);  // kg/m^3/s
+  EXPECT_LT(antuono, 1e-3 * molteni);
 }
 
 TEST(DensityDiffusion, FourtakasIsNeutralInHydrostaticWater) {

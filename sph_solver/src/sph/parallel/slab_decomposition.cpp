@@ -316,6 +316,8 @@ void SlabDecomposition::exchange(ParticleStore& p, CellGrid& grid, std::vector<L
   std::fill(p.wall.end() - static_cast<std::ptrdiff_t>(back), p.wall.end(), std::uint16_t{0});
   front_ = front;
   back_ = back;
+  left_edge_ = cstart_[ncz];
+  right_edge_ = front + cstart_[ncells - ncz];
   place_cell_starts(p, grid, front, kept, back);
   ++stats_.exchanges;
   stats_.ghosts += static_cast<double>(front_ + back_);
@@ -353,6 +355,33 @@ void SlabDecomposition::place_cell_starts(const ParticleStore& p, CellGrid& grid
   std::fill(start.begin() + static_cast<std::ptrdiff_t>(right_begin), start.begin() + static_cast<std::ptrdiff_t>(ncells) + 1,
             static_cast<std::uint32_t>(front + owned + back));
   grid.set_columns(me > 0 ? lo - 1 : lo, static_cast<int>(right_begin / ncz));
+}
+
+void SlabDecomposition::share_with_ghosts(std::vector<real>& a, std::vector<real>& b) {
+  const auto t0 = clock_type::now();
+  const double mpi0 = comm_->seconds();
+  const int me = comm_->rank(), n = comm_->size();
+  const std::size_t size = a.size(), owned_end = size - back_;
+  // [a | b] of a run of particles, as bytes.
+  const auto pack = [&](std::size_t from, std::size_t to, std::vector<char>& out) {
+    const std::size_t k = (to - from) * sizeof(real);
+    out.resize(2 * k);
+    std::memcpy(out.data(), a.data() + from, k);
+    std::memcpy(out.data() + k, b.data() + from, k);
+  };
+  const auto unpack = [&](const std::vector<char>& in, std::size_t at, std::size_t count) {
+    if (in.size() != 2 * count * sizeof(real)) throw std::logic_error("slab exchange: ghost field size mismatch");
+    std::memcpy(a.data() + at, in.data(), count * sizeof(real));
+    std::memcpy(b.data() + at, in.data() + count * sizeof(real), count * sizeof(real));
+  };
+  std::vector<char> sl, sr, rl, rr;
+  if (me > 0) pack(front_, front_ + left_edge_, sl);
+  if (me + 1 < n) pack(right_edge_, owned_end, sr);
+  comm_->exchange_neighbours(sl, sr, rl, rr);
+  if (me > 0) unpack(rl, 0, front_);
+  if (me + 1 < n) unpack(rr, owned_end, back_);
+  stats_.exchange_s += since(t0);
+  stats_.mpi_s += comm_->seconds() - mpi0;
 }
 
 void SlabDecomposition::reduce_step_limits(Derivatives& d) {

@@ -52,6 +52,11 @@ class SlabDecomposition {
   // the owned block), smallest dt_cv, both over all ranks.
   void reduce_step_limits(Derivatives& d);
 
+  // After exchange(): the values of a per-particle field (two, as a vector's components) of the owned edge
+  // columns copied into the neighbours' ghosts of those particles, for what a first pass over the owned
+  // particles computes and the pair pass reads of a ghost.
+  void share_with_ghosts(std::vector<real>& a, std::vector<real>& b);
+
   std::size_t halo_front() const { return front_; }
   std::size_t halo_back() const { return back_; }
   void forget_halo() { front_ = back_ = 0; }  // after a restart: the store holds owned particles only
@@ -77,6 +82,7 @@ class SlabDecomposition {
   const CellGrid* grid_;
   std::vector<int> cuts_;  // size() + 1 column indices
   std::size_t front_ = 0, back_ = 0;
+  std::size_t left_edge_ = 0, right_edge_ = 0;  // owned particles in the first column; store index of the last's first
   bool rebalance_due_ = false;
   Stats stats_;
   // Scratch of the slab sort, kept between exchanges so that an exchange allocates nothing.

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "sph/physics/artificial_viscosity_monaghan1992.hpp"
+#include "sph/physics/delta_sph_antuono2010.hpp"
 #include "sph/physics/delta_sph_molteni2009.hpp"
 #include "sph/physics/density_diffusion_fourtakas2019.hpp"
 #include "sph/physics/laminar_viscosity_lo_shao2002.hpp"
@@ -54,7 +55,7 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
   if constexpr (std::is_same_v<V, LaminarViscosityLoShao2002>) visc = {opt.nu, eta2};
   if constexpr (std::is_same_v<V, SpsDalrympleRogers2006>) visc = {{opt.nu, eta2}, opt.sps_cs, opt.sps_ci, opt.dp};
   D diff{};
-  if constexpr (std::is_same_v<D, DeltaSphMolteni2009>) diff = {dc, eta2};
+  if constexpr (std::is_same_v<D, DeltaSphMolteni2009> || std::is_same_v<D, DeltaSphAntuono2010>) diff = {dc, eta2};
   if constexpr (std::is_same_v<D, DensityDiffusionFourtakas2019>) {
     const real k = opt.eos.rho0 / opt.eos.B;
     diff = {dc, eta2, opt.eos.rho0, opt.eos.gamma, opt.gx * k, opt.gz * k};
@@ -72,6 +73,14 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
   const real* __restrict tau_xx = p.tau_xx.data();
   const real* __restrict tau_xz = p.tau_xz.data();
   const real* __restrict tau_zz = p.tau_zz.data();
+
+  constexpr bool gradient = requires { requires D::renormalised_gradient; };
+  if constexpr (gradient) {
+    D::gradient(kernel, grid, p, xs, zs, fluid, s.volume, s.grad_rho_x, s.grad_rho_z);
+    if (s.share_with_ghosts) s.share_with_ghosts(s.grad_rho_x, s.grad_rho_z);
+  }
+  const real* __restrict grx = s.grad_rho_x.data();
+  const real* __restrict grz = s.grad_rho_z.data();
 
   real max_acc2 = 0, dt_cv = 1e30f;
   const std::size_t acc_begin = d.acc_begin, acc_end = d.acc_end;
@@ -122,7 +131,8 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
             ax += vax - pr.m_j * pij * gx;
             az += vaz - pr.m_j * pij * gz;
             visc_max = std::max(visc_max, in * std::abs(h * (pr.dvx * rx + pr.dvz * rz) / (r2 + eta2)));
-            if constexpr (D::active) drho += fluid[j] * diff.pair(pr);
+            if constexpr (gradient) drho += fluid[j] * diff.pair(pr, grx[i] + grx[j], grz[i] + grz[j]);
+            else if constexpr (D::active) drho += fluid[j] * diff.pair(pr);
             if constexpr (V::sps) {
               const real vol = pr.m_j / pr.rho_j;
               gxx -= vol * pr.dvx * gx; gxz -= vol * pr.dvx * gz;
@@ -174,6 +184,7 @@ ForceFunction pick_diffusion(DiffusionKind d, bool xsph) {
   switch (d) {
     case DiffusionKind::Molteni2009: return pick_xsph<K, V, DeltaSphMolteni2009>(xsph);
     case DiffusionKind::Fourtakas2019: return pick_xsph<K, V, DensityDiffusionFourtakas2019>(xsph);
+    case DiffusionKind::Antuono2010: return pick_xsph<K, V, DeltaSphAntuono2010>(xsph);
     case DiffusionKind::None: break;
   }
   return pick_xsph<K, V, NoDensityDiffusion>(xsph);

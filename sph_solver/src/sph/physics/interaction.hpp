@@ -2,6 +2,7 @@
 // The particle-interaction pass: continuity, momentum, viscosity, density diffusion, XSPH and the SPS
 // velocity gradient, in one sweep over neighbour pairs. The physics choices are template parameters
 // of the pass, so a scene pays only for the terms it uses; select_force_function picks the instance.
+#include <functional>
 #include <vector>
 
 #include "sph/core/cell_grid.hpp"
@@ -12,10 +13,10 @@
 namespace sph {
 
 enum class ViscosityKind { Artificial, Laminar, LaminarSps };
-enum class DiffusionKind { None, Molteni2009, Fourtakas2019 };
+enum class DiffusionKind { None, Molteni2009, Fourtakas2019, Antuono2010 };
 
 inline constexpr const char* viscosity_names = "artificial, laminar, laminar_sps";
-inline constexpr const char* diffusion_names = "none, molteni2009, fourtakas2019";
+inline constexpr const char* diffusion_names = "none, molteni2009, fourtakas2019, antuono2010";
 
 struct PhysicsOptions {
   KernelKind kernel = KernelKind::Quadratic;
@@ -47,6 +48,10 @@ struct Derivatives {
 struct PairScratch {
   std::vector<real> x, z, p_rho2, cs, tensile;
   std::vector<real> fluid;  // 1 for fluid, 0 for boundary particles
+  std::vector<real> grad_rho_x, grad_rho_z, volume;  // renormalised density gradient, m/rho (antuono2010)
+  // On several MPI ranks: copies a per-particle field of the owned edge columns into the neighbours' ghosts,
+  // for what a first pass computes and the pair pass reads of a ghost (the density gradient).
+  std::function<void(std::vector<real>&, std::vector<real>&)> share_with_ghosts;
 };
 
 using ForceFunction = void (*)(const PhysicsOptions&, const CellGrid&, const ParticleStore&, PairScratch&,

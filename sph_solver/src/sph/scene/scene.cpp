@@ -417,8 +417,11 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
   po.nu = static_cast<real>(ph.number("nu", 1e-6, "m^2/s", 0, 10));
   po.sps_cs = static_cast<real>(ph.number("sps_cs", 0.12, "(-)", 0, 1));
   po.sps_ci = static_cast<real>(ph.number("sps_ci", 0.0066, "(-)", 0, 1));
-  const std::string diff = ph.choice("density_diffusion", "none", {"none", "molteni2009", "fourtakas2019"});
-  po.diffusion = diff == "molteni2009" ? DiffusionKind::Molteni2009 : diff == "fourtakas2019" ? DiffusionKind::Fourtakas2019 : DiffusionKind::None;
+  const std::string diff = ph.choice("density_diffusion", "none", {"none", "molteni2009", "fourtakas2019", "antuono2010"});
+  po.diffusion = diff == "molteni2009"     ? DiffusionKind::Molteni2009
+                 : diff == "fourtakas2019" ? DiffusionKind::Fourtakas2019
+                 : diff == "antuono2010"   ? DiffusionKind::Antuono2010
+                                           : DiffusionKind::None;
   po.delta = static_cast<real>(ph.number("delta", 0.1, "(-)", 0, 1));
   po.xsph_eps = static_cast<real>(ph.number("xsph", 0.0, "(-)", 0, 1));
   sc.shepard_every = ph.integer("shepard_every", 0, 0, 1000000);

@@ -31,7 +31,13 @@ const char* viscosity_name(ViscosityKind v) {
   return v == ViscosityKind::Laminar ? "laminar" : v == ViscosityKind::LaminarSps ? "laminar_sps" : "artificial";
 }
 const char* diffusion_name(DiffusionKind d) {
-  return d == DiffusionKind::Molteni2009 ? "molteni2009" : d == DiffusionKind::Fourtakas2019 ? "fourtakas2019" : "none";
+  switch (d) {
+    case DiffusionKind::Molteni2009: return "molteni2009";
+    case DiffusionKind::Fourtakas2019: return "fourtakas2019";
+    case DiffusionKind::Antuono2010: return "antuono2010";
+    case DiffusionKind::None: break;
+  }
+  return "none";
 }
 }  // namespace
 
@@ -136,6 +142,9 @@ void Simulation::split(bool with_derivatives, const std::vector<int>& stored_cut
     }
   }
   state_.slabs = slabs_.get();
+  state_.scratch.share_with_ghosts = [s = slabs_.get()](std::vector<real>& a, std::vector<real>& b) {
+    s->share_with_ghosts(a, b);
+  };
 }
 
 ParticleStore Simulation::gather_particles(Derivatives* d) {
@@ -492,9 +501,9 @@ void Simulation::write_summary(double wall_this_run) {
     max_speed = comm_.max(max_speed);
     const auto& st = slabs_->stats();
     // Per rank: time in migration + halo exchange (with the waits they imply), its share of the time loop.
-    double mine[6] = {st.exchange_s, st.exchange_s / std::max(loop_wall_, 1e-12), -st.exchange_s,
-                      st.exchange_s - st.mpi_s, comm_.seconds(), st.sort_s};
-    comm_.max(mine, 6);
+    double mine[8] = {st.exchange_s, st.exchange_s / std::max(loop_wall_, 1e-12), -st.exchange_s,
+                      st.exchange_s - st.mpi_s, comm_.seconds(), st.sort_s, state_.pair_pass_s, -state_.pair_pass_s};
+    comm_.max(mine, 8);
     const double migrated = comm_.sum(static_cast<double>(st.migrated));
     const double ghosts = comm_.sum(st.exchanges ? st.ghosts / st.exchanges : 0.0);
     const double owned = static_cast<double>(state_.owned_end() - state_.owned_begin());
@@ -502,6 +511,7 @@ void Simulation::write_summary(double wall_this_run) {
     comm_.max(load, 2);
     mpi = {{"halo_exchange_s_max", mine[0]}, {"halo_exchange_s_min", -mine[2]}, {"halo_fraction", mine[1]},
            {"halo_local_work_s_max", mine[3]}, {"mpi_calls_s_max", mine[4]}, {"cell_sort_s_max", mine[5]},
+           {"pair_pass_s_max", mine[6]}, {"pair_pass_s_min", -mine[7]},
            {"force_evaluations_timed", st.exchanges},
            {"mean_ghosts_per_rank", ghosts / comm_.size()}, {"migrated", migrated}, {"rebalances", st.rebalances},
            {"rebalance_every_steps", opt_.rebalance_every}, {"final_particles_per_rank_max", load[0]},
@@ -511,7 +521,9 @@ void Simulation::write_summary(double wall_this_run) {
                              "halo_local_work_s: the part outside MPI calls (packing, copies, cell starts); "
                              "mpi_calls_s: all time inside MPI calls (also stability, gauges, output), waits included; "
                              "cell_sort_s: the cell sort of the owned particles, the one a single rank does too "
-                             "(it also drops the old ghosts and finds the particles that left the slab)"}};
+                             "(it also drops the old ghosts and finds the particles that left the slab); "
+                             "pair_pass_s: the force pass over the slab and its ghosts (max/min over ranks: "
+                             "the load imbalance)"}};
   }
   const std::vector<LostParticle> all_lost = gather_lost();
   if (!comm_.root()) return;

@@ -1,6 +1,7 @@
 #include "sph/sim/state.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 #include "sph/gauges/gauges.hpp"
 
@@ -38,7 +39,9 @@ void State::evaluate() {
     d.acc_begin = owned_begin();
     d.acc_end = owned_end();
   }
+  const auto t0 = std::chrono::steady_clock::now();
   force(physics, grid, p, scratch, d);
+  pair_pass_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (slabs) slabs->reduce_step_limits(d);
   if (physics.viscosity == ViscosityKind::LaminarSps) {
     p.tau_xx.swap(d.tau_xx);

@@ -42,6 +42,7 @@ struct State {
   double t = 0;
   long step = 0;
   long evaluations = 0;
+  double pair_pass_s = 0;  // wall time in the force pass (the work a rank's slab sets; MPI load balance)
   // Set when the run is split over several MPI ranks (null on one rank): then p holds this rank's
   // particles between the ghosts of its neighbours, p[owned_begin(), owned_end()).
   SlabDecomposition* slabs = nullptr;
