@@ -2,10 +2,12 @@
 coupling.h5, in both modes (profile with looser bounds, see below); SPH against RANS at the same x, stage
 caching, and scene errors.
 
-Coarse on purpose (SPH H/dp = 4, far field 5 cells per H, 44 s: two settled periods at 0.5 L): the SPH wave
-loses height over its first half wavelength at this resolution (the SPH-only piston flume measured -10.5 %
-at 0.5 L, tests/test_wave_flume.py), so the amplitude tolerance is -25/+10 % and phase 25 degrees; the
-full-resolution criteria (5 %, 10 degrees at H/dp >= 10) are checked by `make validate CASES=coupled_flume`.
+Coarse on purpose (SPH H/dp = 4, far field 5 cells per H, 44 s: two settled periods at 0.5 L), with the
+scene's physics (Wendland C2, h = 1.7 dp, Antuono's delta-SPH): measured here, SPH/RANS amplitude 0.966 and
+phase -1.9 degrees at 0.5 L, paddle mean -0.6 % of the stroke, mean level +0.23 % of the depth (with the
+former quadratic kernel and no density diffusion: amplitude 0.913 and a level rising through the run). The
+tolerances are the full-resolution criteria or a little wider (amplitude -10/+10 %); the full-resolution
+checks run in `make validate CASES=coupled_flume`.
 """
 from __future__ import annotations
 
@@ -54,10 +56,10 @@ def flux_run(cache, tmp_path_factory):
 
 def check_physics(r: dict) -> None:
     near = next(g for g in r["gauges"] if g["name"] == "eta_0.5L")
-    assert 0.75 < near["amplitude_ratio"] < 1.10, near
-    assert abs(near["phase_diff_deg"]) < 25, near
-    assert abs(r["paddle_mean_over_stroke"]) < 0.15, r["paddle_mean_over_stroke"]
-    assert r["mean_level_change_over_depth"] < 0.01, r["mean_level_change_over_depth"]
+    assert 0.90 < near["amplitude_ratio"] < 1.10, near
+    assert abs(near["phase_diff_deg"]) < 10, near
+    assert abs(r["paddle_mean_over_stroke"]) < 0.05, r["paddle_mean_over_stroke"]
+    assert abs(r["mean_level_change_over_depth"]) < 0.005, r["mean_level_change_over_depth"]
 
 
 @pytest.mark.slow
@@ -85,11 +87,12 @@ def test_second_run_does_no_work_and_sph_only_change_reruns_only_sph(flux_run, c
     assert not profile["sph_cached"] and profile["near_field"] != first["near_field"]
     assert profile["mode"] == "profile"
     # The layered paddle runs and makes the wave, but does not meet the flux piston's tolerances yet: at this
-    # resolution it measured an amplitude ratio of 0.77, -13 degrees and a level rise of 1.7 % of the depth
-    # (its upper layers, wet only under crests, carry mass in). These bounds catch a broken profile mode.
+    # resolution it measured an amplitude ratio of 0.892, -3.5 degrees and a level rise of 0.71 % of the
+    # depth (its upper layers, wet only under crests, carry mass in; with the former physics 0.77, -13
+    # degrees, 1.7 %). These bounds catch a broken profile mode.
     near = profile["gauges"][0]
-    assert 0.6 < near["amplitude_ratio"] < 1.1 and abs(near["phase_diff_deg"]) < 30, near
-    assert profile["mean_level_change_over_depth"] < 0.03, profile["mean_level_change_over_depth"]
+    assert 0.8 < near["amplitude_ratio"] < 1.1 and abs(near["phase_diff_deg"]) < 15, near
+    assert profile["mean_level_change_over_depth"] < 0.015, profile["mean_level_change_over_depth"]
 
 
 def test_scene_errors_are_named_before_any_run():
