@@ -6,8 +6,9 @@
 //   <grad rho>^L_i = L_i sum_j (rho_j - rho_i) grad_i W_ij m_j/rho_j,  L_i = [sum_j r_ji (x) grad_i W_ij m_j/rho_j]^-1.
 // The renormalised gradient is exact for a linear density field even where the kernel is cut by the free
 // surface, so the term vanishes pair by pair on the hydrostatic field and on the locally linear field of a
-// long wave (kh << 1 over a support): it diffuses the density noise, not the wave (Molteni's term acts on
-// the truncated first moment at the surface and damps waves of H/dp = 4 by 39 % per wavelength here).
+// long wave (kh << 1 over a support): it diffuses the density noise, not the wave's density field. (Wave
+// height is then the kernel's matter: README, piston flume — the quadratic kernel at h = 1.3 dp lost about
+// 40 % of H per wavelength with this term as with the others, Wendland C2 at h = 1.7 dp kept it.)
 // As grad_i W_ij is parallel to r_ij, psi_ij . grad_i W_ij = 2 (rho_j - rho_i - rho^L_ij) r_ji . grad_i W_ij / r^2
 // with rho^L_ij = (<grad rho>_i + <grad rho>_j) . r_ji / 2: Molteni's form, the linear part removed.
 // Fluid neighbours only, as the other density terms.
