@@ -10,7 +10,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 SPH_SOURCES := $(shell find sph_solver -type f \( -name '*.cpp' -o -name '*.hpp' -o -name 'CMakeLists.txt' \) 2>/dev/null)
 PYTEST_ARGS ?=
 
-.PHONY: setup apt venv solver test run bench bench-sph bench-mpi bench-accuracy stress validate study-resonance study-resolution study-rough clean distclean
+.PHONY: setup apt venv solver test run bench bench-sph bench-mpi bench-accuracy stress validate study-resonance study-resolution study-rough study-free-decay clean distclean
 
 setup: apt venv solver
 
@@ -73,6 +73,10 @@ validate: setup
 STUDY_ARGS = $(if $(QUICK),--quick) $(if $(JOBS),--jobs $(JOBS))
 study-resonance study-resolution study-rough: study-%: setup
 	$(PY) -m workflows sweep $* $(STUDY_ARGS)
+
+# The chamber's free decay (no waves), SPH against RANS: natural period and damping ratio of the water column.
+study-free-decay: setup
+	$(PY) -m workflows free-decay $(if $(QUICK),--quick)
 
 clean:
 	rm -rf $(BUILD) $(BUILD)-plain

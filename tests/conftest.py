@@ -16,3 +16,12 @@ def sph_bin() -> Path:
         return find_sph()
     except ToolchainError as exc:
         pytest.fail(str(exc))
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory) -> Path:
+    """A run cache (OWC_CACHE_DIR) of the test module's own: its runs are real, never a developer's cached ones."""
+    with pytest.MonkeyPatch.context() as mp:
+        path = tmp_path_factory.mktemp("cache")
+        mp.setenv("OWC_CACHE_DIR", str(path))
+        yield path

@@ -36,19 +36,6 @@ def quick_scene(**sph_motion) -> dict:
 
 
 @pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    import os
-    path = tmp_path_factory.mktemp("cache")
-    old = os.environ.get("OWC_CACHE_DIR")
-    os.environ["OWC_CACHE_DIR"] = str(path)
-    yield path
-    if old is None:
-        del os.environ["OWC_CACHE_DIR"]
-    else:
-        os.environ["OWC_CACHE_DIR"] = old
-
-
-@pytest.fixture(scope="module")
 def flux_run(cache, tmp_path_factory):
     out = tmp_path_factory.mktemp("coupled_flux")
     return out, json.loads(run_coupled(quick_scene(), out, progress=False).read_text())

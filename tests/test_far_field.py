@@ -138,18 +138,9 @@ def test_missing_openfoam_stops_before_any_work(tmp_path, monkeypatch):
 
 
 @pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory):
+def tiny_run(cache, tmp_path_factory):
     root = tmp_path_factory.mktemp("far_field")
-    old = os.environ.get("OWC_CACHE_DIR")
-    os.environ["OWC_CACHE_DIR"] = str(root / "cache")
-    try:
-        path = run_far_field(load_scene(TINY), root / "out", progress=False)
-        yield root, path
-    finally:
-        if old is None:
-            del os.environ["OWC_CACHE_DIR"]
-        else:
-            os.environ["OWC_CACHE_DIR"] = old
+    return root, run_far_field(load_scene(TINY), root / "out", progress=False)
 
 
 @pytest.mark.slow
@@ -180,9 +171,9 @@ def test_tiny_run_writes_a_valid_coupling_file(tiny_run):
 
 
 @pytest.mark.slow
-def test_repeat_is_served_from_cache_and_failed_check_keeps_good_file(tiny_run, monkeypatch):
+def test_repeat_is_served_from_cache_and_failed_check_keeps_good_file(tiny_run, cache, monkeypatch):
     root, path = tiny_run
-    runs = sorted((root / "cache").iterdir())
+    runs = sorted(cache.iterdir())
     log = runs[0] / "case" / "log.interFoam"
     stamp = log.stat().st_mtime_ns
     strict = load_scene(TINY)
@@ -190,7 +181,7 @@ def test_repeat_is_served_from_cache_and_failed_check_keeps_good_file(tiny_run, 
     strict["checks"]["height_tolerance"] = 1e-4
     with pytest.raises(FarFieldError, match=r"incident_height: .* against target 2\.0000 m"):
         run_far_field(strict, root / "out", progress=False)
-    assert sorted((root / "cache").iterdir()) == runs and log.stat().st_mtime_ns == stamp
+    assert sorted(cache.iterdir()) == runs and log.stat().st_mtime_ns == stamp
     assert (root / "out" / "coupling.rejected.h5").is_file()
     assert read_coupling(path).metadata["schema"] == SCHEMA   # the good file is still there
 

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 import subprocess
 import tomllib
 from pathlib import Path
@@ -159,17 +158,6 @@ def test_case_dictionaries(tmp_path):
 
 
 # ---- tiny real runs ------------------------------------------------------------------------------
-
-@pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    old = os.environ.get("OWC_CACHE_DIR")
-    os.environ["OWC_CACHE_DIR"] = str(tmp_path_factory.mktemp("owc_rans"))
-    yield Path(os.environ["OWC_CACHE_DIR"])
-    if old is None:
-        del os.environ["OWC_CACHE_DIR"]
-    else:
-        os.environ["OWC_CACHE_DIR"] = old
-
 
 @pytest.fixture(scope="module")
 def waves(cache):

@@ -22,17 +22,9 @@ TINY = ChamberSpec(period=7.0, dp=0.33, rans_cells_per_height=5.0, far_field_dp=
 
 
 @pytest.fixture(scope="module")
-def tiny_case(tmp_path_factory):
-    import os
-    cache = tmp_path_factory.mktemp("cache")
-    old = os.environ.get("OWC_CACHE_DIR")
-    os.environ["OWC_CACHE_DIR"] = str(cache)
+def tiny_case(cache, tmp_path_factory):
     out = tmp_path_factory.mktemp("owc")
-    yield out, run_case(TINY, out / "case", progress=False)
-    if old is None:
-        del os.environ["OWC_CACHE_DIR"]
-    else:
-        os.environ["OWC_CACHE_DIR"] = old
+    return out, run_case(TINY, out / "case", progress=False)
 
 
 def test_coupled_scene_puts_the_paddle_at_the_coupling_section():

@@ -9,7 +9,7 @@ import pytest
 
 from workflows import stress
 
-QUICK_SUBSET = ("still_water", "dam_break_wall", "cfl_1")
+QUICK_SUBSET = ("still_water", "dam_break_wall", "cfl_0.4", "cfl_1")
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +64,10 @@ def test_results_and_page(quick):
     rows, out, page = quick
     data = json.loads((out / "results.json").read_text())
     assert {c["name"] for c in data["cases"]} == set(rows)
-    assert data["cfl"]["largest_completed"] == 1.0
+    # up to the declared stable limit every CFL completes; CFL 1 is past it and chaotic: measured completing
+    # with one build and going unstable at t = 1.14 s of 1.2 s with a build whose pair loop differs only by a
+    # mask that is true for every pair of this scene
+    assert data["cfl"]["largest_completed"] >= stress.CFL_STABLE_LIMIT
     text = page.read_text()
     assert "dam_break_narrow_band" in text and "Failures" in text
     assert list(out.glob("group_*.png"))

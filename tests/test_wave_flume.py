@@ -60,8 +60,11 @@ def test_flume_paddle_stays_centred_and_absorbs_quietly(flume_run: Path) -> None
 
 
 def test_piston_scene_errors_are_named(tmp_path: Path) -> None:
-    with pytest.raises(SphRunError, match=r"wall\[1\]\.motion\.height: 0 is too small"):
-        run_sph(SCENES / "wave_flume.toml", tmp_path / "a", ["wall[1].motion.height=0", "resolution.dp=0.5"])
+    with pytest.raises(SphRunError, match=r"wall\[1\]\.motion\.height: -1 is too small; valid: >= 0 m"):
+        run_sph(SCENES / "wave_flume.toml", tmp_path / "a", ["wall[1].motion.height=-1", "resolution.dp=0.5"])
+    # height = 0 is an absorbing-only paddle; without absorption it would never move
+    with pytest.raises(SphRunError, match=r"wall\[1\]\.motion\.height: 0 with absorption = \"none\""):
+        run_sph(SCENES / "wave_flume.toml", tmp_path / "c", ["wall[1].motion.height=0", "wall[1].motion.absorption=none"])
     with pytest.raises(SphRunError, match=r"absorption.*valid: none, long_wave, linear"):
         run_sph(SCENES / "wave_flume.toml", tmp_path / "b", ["wall[1].motion.absorption=perfect"])
 

@@ -23,6 +23,7 @@ from foam_cases.owc_chamber import ChamberCase, ChamberCaseError, ChamberShape
 from foam_cases.wave_flume import choose_theory, wavelength
 
 from . import REPO_ROOT
+from .analysis import G
 from .far_field_scene import GENERATION_REGION
 
 STANDALONE_SCENE = REPO_ROOT / "scenes" / "owc_standalone.toml"
@@ -31,9 +32,16 @@ STANDALONE_SCENE = REPO_ROOT / "scenes" / "owc_standalone.toml"
 REFLECTION_OFFSETS = (0.0, 0.1, 0.25)   # wavelengths after eta_r1
 REFLECTION_CLEARANCE = 0.5              # wavelengths from eta_r3 to the front wall's seaward face
 OUTSIDE_GAUGE_DISTANCE = 1.0            # m seaward of the front wall (DESIGN.md §6)
-# SPH: a wall thinner than this many particles lets the fluid on its two sides interact through it
-# (the kernel reaches 2h = 2.6 dp).
-MIN_WALL_PARTICLES = 3
+# The SPH physics of the wave scenes (scenes/wave_flume.toml and the README's piston-flume paragraph): Wendland C2
+# at h = 1.7 dp with Antuono's delta-SPH keeps the mean level and the wave height, where the quadratic kernel at
+# h = 1.3 dp without density diffusion gained energy and raised the level.
+H_FACTOR = 1.7
+SPH_PHYSICS = {"kernel": "wendland_c2", "viscosity": "laminar_sps", "density_diffusion": "antuono2010", "delta": 0.1,
+               "c0_coef": 10}
+# SPH: fluid lattice points are dropped within 0.75 dp of a wall particle, so the fluid can come within 0.25 dp of
+# a wall's face, and the fluid on the two sides of a wall n particles thick as close as (n + 0.5) dp: below the
+# kernel's reach 2h they would interact through it. n = 3 keeps them 3.5 dp apart at h = 1.7 dp (2h = 3.4 dp).
+MIN_WALL_PARTICLES = math.ceil(2 * H_FACTOR - 0.5)
 MIN_SPH_WAVELENGTHS = 1.0               # piston at least one wavelength in front of the front wall
 
 
@@ -131,7 +139,8 @@ def sph_walls_and_gauges(geometry: ChamberGeometry, dp: float, layers: int = 3) 
         raise GeometryError(f"resolution.dp = {dp} m: the front wall ({geometry.wall_thickness} m thick) needs at least "
                             f"{MIN_WALL_PARTICLES} particles across (dp <= {geometry.wall_thickness / MIN_WALL_PARTICLES:.3g} m)")
     lo, hi = geometry.front_wall_box()
-    walls = [_box_wall("front_wall", lo, hi, layers),
+    # water on both sides of the front wall: each half of it acts only on its own side's water
+    walls = [{**_box_wall("front_wall", lo, hi, layers), "two_sided": True},
              _box_wall("back_wall", (geometry.x_back, 0.0), (geometry.x_back + layers * dp, geometry.z_wall_top), layers)]
     gauges: list[dict] = [{"name": name, "kind": "elevation", "x": x, "still_water_level": geometry.depth}
                           for name, x in geometry.gauges.items()]
@@ -151,12 +160,6 @@ def merge_scene(scene: dict, parts: dict[str, list[dict]]) -> dict:
             names.add(t["name"])
             merged[key].append(t)
     return merged
-
-
-# The former wave-scene physics (README, piston flume): the quadratic kernel at h = 1.3 dp without density
-# diffusion gains energy and raises the mean level; scenes/wave_flume.toml moved to Wendland C2 at h = 1.7 dp
-# with antuono2010, but the chamber's walls are MIN_WALL_PARTICLES thick, under that kernel's 2h = 3.4 dp.
-SPH_PHYSICS = {"kernel": "quadratic", "viscosity": "laminar_sps", "density_diffusion": "none", "c0_coef": 10}
 
 
 def standalone_scene(geometry: ChamberGeometry, height: float, period: float, dp: float = 0.2,
@@ -180,7 +183,7 @@ def standalone_scene(geometry: ChamberGeometry, height: float, period: float, dp
                                  f"H = {height:g} m, T = {period:g} s, piston {sph_wavelengths:g} L in front"},
         # room behind the piston for its stroke, as in scenes/wave_flume.toml
         "domain": {"min": [x_piston - 6.0, -2.0], "max": [x_end + 1.0, top + 2.0]},
-        "resolution": {"dp": dp, "h_factor": 1.3},
+        "resolution": {"dp": dp, "h_factor": H_FACTOR},
         "physics": {**SPH_PHYSICS, "reference_depth": h},
         "time": {"end": end_periods * period, "integrator": "verlet", "cfl": 0.2},
         "output": {"gauge_interval": period / 100.0, "checkpoint_wall_interval": 600},
@@ -197,6 +200,39 @@ def standalone_scene(geometry: ChamberGeometry, height: float, period: float, dp
                              "drift_periods": 1}}],
     }
     return merge_scene(scene, sph_walls_and_gauges(geometry, dp, layers))
+
+
+def free_decay_scene(geometry: ChamberGeometry, displacement: float, period: float, dp: float = 0.2,
+                     end_time: float = 20.0, layers: int = 3) -> dict:
+    """The standalone chamber with no wave: the chamber's water starts `displacement` above still water
+    (rounded to whole particles; negative lowers it) and the piston at x = 0 only absorbs (height 0), as
+    the RANS free decay's inlet does. `period` sets the absorber's filter time scale."""
+    L = wavelength(period, geometry.depth)
+    scene = standalone_scene(geometry, height=0.0, period=period, dp=dp, sph_wavelengths=geometry.x_front_outer / L,
+                             layers=layers)
+    h, n = geometry.depth, round(displacement / dp)
+    if n == 0 or abs(n * dp) >= 0.5 * min(geometry.draft, geometry.wall_top):
+        raise GeometryError(f"displacement = {displacement} m is not valid at dp = {dp} m: need at least one particle "
+                            f"and |displacement| < {0.5 * min(geometry.draft, geometry.wall_top):g} m")
+    level = h + n * dp
+    lo, hi = geometry.front_wall_box()
+    x_piston = scene["fluid"][0]["polygon"][0][0]
+    scene["scene"].update(name="owc_free_decay", description=f"OWC chamber free decay from {n * dp:+.3g} m, "
+                                                             f"h = {h:g} m, absorbing piston at x = {x_piston:g} m")
+    scene["time"]["end"] = end_time
+    # the column falls |displacement| at most (the solver's default bound is a fall over the whole fluid height)
+    scene["physics"]["expected_speed"] = round(math.sqrt(2 * G * abs(n * dp)), 3)
+    paddle = next(w for w in scene["wall"] if w["name"] == "paddle")
+    paddle["motion"].update(theory="biesel", height=0.0, ramp_periods=0)
+    # the sea and the gap under the front wall at still-water level; the chamber's water, from the bed, at the
+    # displaced level. The two lattices meet below the lip on the sea's lattice line nearest the wall's inner
+    # face, so that the particles across the seam are dp apart as everywhere else.
+    seam = x_piston + round((hi[0] - x_piston) / dp) * dp
+    scene["fluid"] = [
+        {"shape": "polygon", "surface": h,
+         "polygon": [[x_piston, 0.0], [seam, 0.0], [seam, lo[1]], [lo[0], lo[1]], [lo[0], h], [x_piston, h]]},
+        {"shape": "box", "min": [seam, 0.0], "max": [geometry.x_back, level], "surface": level}]
+    return scene
 
 
 def write_standalone_scene(path: Path = STANDALONE_SCENE, height: float = 2.0, period: float = 7.0,

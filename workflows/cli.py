@@ -89,6 +89,19 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0 if all(r.get("status") == "ok" for r in results) else 3
 
 
+def cmd_free_decay(args: argparse.Namespace) -> int:
+    from .free_decay import run_and_report
+    out = args.out or RUNS / "studies" / ("free_decay" + ("_quick" if args.quick else ""))
+    result = run_and_report(out, quick=args.quick, threads=args.threads)
+    for r in result["cases"]:
+        print(f"  {r['model']:4s}: natural period {r['natural_period_s']:.3f} s, damping ratio {r['damping_ratio']:.3f} "
+              f"(from {r['initial_displacement_m']:+.2f} m, fit to {result['fit_until_s']:.1f} s), wall time {r['wall_time_s']:.0f} s")
+    c = result["comparison"]
+    print(f"free decay: SPH / RANS natural period {c['natural_period_ratio']:.4f} (tolerance {100 * c['tolerance']:g} %: "
+          f"{'met' if c['passed'] else 'NOT met'}); {out / 'results.json'}")
+    return 0
+
+
 def cmd_stress(args: argparse.Namespace) -> int:
     from .stress import OUT, run_stress
     rows, page = run_stress(args.out or OUT, quick=args.quick, only=args.case, jobs=args.jobs, threads=args.threads)
@@ -143,6 +156,11 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--slurm", action="store_true", help="write a SLURM job-array script instead of running")
     s.add_argument("--case", type=int, default=None, help="run only this case (a job-array task)")
     s.set_defaults(func=cmd_sweep)
+    fd = sub.add_parser("free-decay", help="the chamber's free decay, SPH against RANS (make study-free-decay)")
+    fd.add_argument("--quick", action="store_true", help="the coarse variant (minutes)")
+    fd.add_argument("--out", type=Path, default=None)
+    fd.add_argument("--threads", type=int, default=None, help="OpenMP threads for the SPH run")
+    fd.set_defaults(func=cmd_free_decay)
     st = sub.add_parser("stress", help="the SPH stability suite (make stress)")
     st.add_argument("--quick", action="store_true", help="the quick variants (seconds to a minute each)")
     st.add_argument("--case", action="append", default=None, metavar="NAME", help="run only this case (repeatable)")

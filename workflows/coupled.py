@@ -28,12 +28,11 @@ import tomli_w
 from .analysis import fit_harmonics, group_velocity, phase_lag_from_fits, wavenumber, wrap_phase_deg
 from .far_field import cache_root, run_far_field
 from .far_field_scene import SceneError, plan
-from .sph_run import SphResult, SphRunError, run_sph
+from .sph_run import SphResult, SphRunError, run_sph_cached
 from .toolchain import find_sph
 
 __all__ = ["CoupledPlan", "CoupledStages", "GaugeComparison", "compare", "plan_coupled", "run_coupled", "run_stages"]
 
-SPH_RUN_FORMAT = 1  # bump when the SPH stage folder's layout changes
 
 
 @dataclass(frozen=True)
@@ -140,26 +139,7 @@ def _sph_stage(p: CoupledPlan, coupling: Path, threads: int | None) -> tuple[Pat
     """The SPH run folder (cached): scene.toml and coupling.h5 beside the solver's outputs."""
     scene = copy.deepcopy(p.sph_scene)
     scene["wall"][p.paddle]["motion"].update(coupling_file="coupling.h5", coupling_x=p.x_c)
-    text = tomli_w.dumps(scene)
-    sph = find_sph()
-    h = hashlib.sha256()
-    h.update(json.dumps({"format": SPH_RUN_FORMAT, "scene": text}, sort_keys=True).encode())
-    h.update(_coupling_digest(coupling).encode())
-    h.update(sph.read_bytes())
-    run_dir = cache_root() / f"sph-{h.hexdigest()[:16]}"
-    if (run_dir / "summary.json").is_file():
-        return run_dir, None
-    tmp = run_dir.with_name(f"{run_dir.name}.tmp-{os.getpid()}")
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir(parents=True)
-    shutil.copyfile(coupling, tmp / "coupling.h5")
-    (tmp / "scene.toml").write_text(text)
-    result = run_sph(tmp / "scene.toml", tmp, threads=threads)
-    try:
-        tmp.rename(run_dir)
-    except OSError:  # the same run finished elsewhere first
-        shutil.rmtree(tmp)
-    return run_dir, result
+    return run_sph_cached(scene, {"coupling.h5": (coupling, _coupling_digest(coupling))}, threads=threads)
 
 
 @dataclass(frozen=True)

@@ -1,12 +1,16 @@
 """The SPH stage: run the `sph` executable on a scene and read its summary."""
 from __future__ import annotations
 
+import hashlib
 import json
 import os
+import shutil
 import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+
+import tomli_w
 
 from .toolchain import ToolchainError, find_mpi, find_sph
 
@@ -70,3 +74,37 @@ def run_sph(scene: Path, out_dir: Path, overrides: list[str] = (), threads: int 
     if proc.returncode in (1, 2, 5, 6) or not summary_path.exists():
         raise SphRunError((proc.stderr or "").strip() or f"sph exited with {proc.returncode} and wrote no summary")
     return SphResult(out_dir=out_dir, summary=json.loads(summary_path.read_text()), returncode=proc.returncode)
+
+
+SPH_RUN_FORMAT = 1  # bump when a cached SPH run folder's layout changes
+
+
+def run_sph_cached(scene: dict, inputs: dict[str, tuple[Path, str]] | None = None,
+                   threads: int | None = None) -> tuple[Path, SphResult | None]:
+    """The run folder of `scene` (a parsed scene; written as scene.toml, with `inputs` copied beside it under
+    their names), from the cache or run there under a temporary name and renamed when complete. Named by the
+    scene's text, each input's digest (what the solver reads of it) and the solver binary. The result is None
+    when the folder came from the cache."""
+    from .far_field import cache_root
+    text = tomli_w.dumps(scene)
+    sph = find_sph()
+    h = hashlib.sha256()
+    h.update(json.dumps({"format": SPH_RUN_FORMAT, "scene": text}, sort_keys=True).encode())
+    for name, (_, digest) in sorted((inputs or {}).items()):
+        h.update(f"{name}={digest}".encode())
+    h.update(sph.read_bytes())
+    run_dir = cache_root() / f"sph-{h.hexdigest()[:16]}"
+    if (run_dir / "summary.json").is_file():
+        return run_dir, None
+    tmp = run_dir.with_name(f"{run_dir.name}.tmp-{os.getpid()}")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    for name, (path, _) in (inputs or {}).items():
+        shutil.copyfile(path, tmp / name)
+    (tmp / "scene.toml").write_text(text)
+    result = run_sph(tmp / "scene.toml", tmp, threads=threads)
+    try:
+        tmp.rename(run_dir)
+    except OSError:  # the same run finished elsewhere first
+        shutil.rmtree(tmp)
+    return run_dir, result

@@ -91,7 +91,8 @@ def stress_cases() -> list[StressCase]:
     for H in (1, 2, 3, 4, 5, 6):
         cases.append(StressCase(
             f"chamber_H{H}", "chamber T = 9 s", CHAMBER_SCENE.name, (f"wall[{pw}].motion.height={H}",),
-            quick=("resolution.dp=0.5", f"time.end={3 * ROUGH_PERIOD}"),
+            # quick: the coarsest dp that keeps three particles across the 1 m front wall (workflows.chamber)
+            quick=("resolution.dp=0.33", f"time.end={3 * ROUGH_PERIOD}"),
             # water thrown over the walls or above the domain top leaves the domain: counted, not a failure
             limits=Limits(max_particles_lost=None),
             note="breaking, impact on the front wall and overtopping into the chamber at the larger heights"))
@@ -287,9 +288,15 @@ def write_page(out: Path, rows: list[dict], quick: bool, cfl: dict[str, Any] | N
 
 def cfl_findings(rows: list[dict]) -> dict[str, Any] | None:
     """Completing is not enough at a large CFL: the dam break's energy change (what it dissipates) must stay
-    within CFL_ENERGY_TOLERANCE of the smallest CFL's. Returns the largest CFL that completes and the largest
-    that also stays consistent, or None without a CFL sweep."""
-    sweep = sorted((r["cfl"], r) for r in rows if r["group"] == "CFL" and r.get("completed"))
+    within CFL_ENERGY_TOLERANCE of the smallest CFL's. Returns the largest CFL up to which every run completes
+    and the largest that also stays consistent, or None without a completed CFL run. (Past the stable limit a
+    run is chaotic: whether it completes can turn on rounding.)"""
+    runs = sorted((r["cfl"], r) for r in rows if r["group"] == "CFL")
+    sweep = []
+    for cfl, r in runs:
+        if not r.get("completed"):
+            break
+        sweep.append((cfl, r))
     if not sweep:
         return None
     ref = sweep[0][1]["energy_change"]

@@ -151,11 +151,14 @@ def validate_coupled_flume(out: Path) -> bool:
 def validate_owc(out: Path) -> bool:
     """The chamber acceptance at the study resolution: the resonance and resolution studies, then
     |K_SPH - K_RANS| <= max(0.10, 10 %) and |phi_SPH - phi_RANS| <= 15 deg at every T (phi_out_in too where
-    well conditioned), K at T = 7 s within 5 % between the two finest SPH resolutions."""
+    well conditioned), K at T = 7 s within 5 % between the two finest SPH resolutions, natural periods of the
+    free decay within 3 %."""
+    from .free_decay import run_and_report
     from .studies import run_study
     studies = REPO_ROOT / "runs" / "studies"
     run_study("resonance", studies / "resonance")
     run_study("resolution", studies / "resolution")
+    decay = run_and_report(studies / "free_decay", quick=False)
     rows = json.loads((studies / "resonance" / "results.json").read_text())["cases"]
     checks, passed = [], True
     for T in sorted({r["T"] for r in rows}):
@@ -176,12 +179,15 @@ def validate_owc(out: Path) -> bool:
     sph = sorted((r for r in res if r["model"] == "sph" and r.get("status") == "ok"), key=lambda r: r["dp"])
     conv = abs(sph[0]["K"] / sph[1]["K"] - 1) if len(sph) >= 2 else None
     passed &= conv is not None and conv <= 0.05
+    passed &= decay["comparison"]["passed"]
     (out / "owc.json").write_text(json.dumps({
         "case": "owc", "criteria": "|dK| <= max(0.10, 10 %), |dphi| <= 15 deg per T; K(T = 7 s) within 5 % between "
-        "the two finest SPH resolutions; (free-decay natural period: not built for the SPH yet)",
-        "passed": passed, "per_period": checks, "K_change_finest_two_sph": conv}, indent=1))
+        "the two finest SPH resolutions; free-decay natural periods within 3 %",
+        "passed": passed, "per_period": checks, "K_change_finest_two_sph": conv,
+        "free_decay": {**decay["comparison"], "cases": decay["cases"]}}, indent=1))
     print(f"owc: {sum(c['passed'] for c in checks)}/{len(checks)} periods within tolerance, K change between the two "
-          f"finest SPH resolutions {conv} -> {'passed' if passed else 'FAILED'}")
+          f"finest SPH resolutions {conv}, free-decay natural-period ratio "
+          f"{decay['comparison']['natural_period_ratio']:.4f} -> {'passed' if passed else 'FAILED'}")
     return passed
 
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import copy
 import json
-import math
 import shutil
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -83,11 +82,6 @@ def _patch_faces(mesh: ChamberMesh) -> dict[str, list[list[int]]]:
         "frontWall": [_face((0, 1), "x+"), _face((2, 1), "x-"), _face((1, 0), "z+"), _face((1, 2), "z-")],
         "frontAndBack": [_face(b, s) for b in blocks for s in ("y-", "y+")],
     }
-
-
-def _whole_cells(displacement: float, cell: float) -> float:
-    """setFields fills whole cells: the displacement to the nearest cell face, halves away from zero."""
-    return math.copysign(math.floor(abs(displacement) / cell + 0.5), displacement) * cell
 
 
 def _write_mesh(case: Path, mesh: ChamberMesh) -> None:
@@ -179,11 +173,11 @@ def build_case(cfg: ChamberCase, case_dir: Path) -> ChamberLayout:
     for rel in SHARED_FILES:
         shutil.copy(FLUME_TEMPLATE / rel, case_dir / rel)
     mesh = cfg.mesh()
-    xc, band = mesh.x.centres(), mesh.z.sizes()[mesh.z.cell_containing(cfg.depth)]
+    xc = mesh.x.centres()
     layout = ChamberLayout(
         gauges={name: float(xc[mesh.x.cell_containing(x)]) for name, x in cfg.gauges.items()},
         z_faces=mesh.z.faces().tolist(), y=0.5 * mesh.thickness, thickness=mesh.thickness, depth=cfg.depth,
-        sample_interval=cfg.interval, initial_displacement=_whole_cells(cfg.free_decay or 0.0, band),
+        sample_interval=cfg.interval, initial_displacement=cfg.initial_displacement(),
         cells=mesh.cells)
     _write_mesh(case_dir, mesh)
     _write_water(case_dir, cfg, mesh, layout.initial_displacement)

@@ -129,6 +129,14 @@ class ChamberCase(ChamberShape):
                             air_above=self.air_above, dx_far=self.dx_far, dx_near=self.dx_wall, dz_band=self.dz_band,
                             band_below=min(swing, 0.5 * self.draft), band_above=min(swing, 0.5 * self.wall_top))
 
+    def initial_displacement(self) -> float:
+        """The free decay's start as setFields makes it (0 with waves): whole cells of the free-surface band,
+        the displacement to the nearest cell face, halves away from zero."""
+        mesh = self.mesh()
+        band = mesh.z.sizes()[mesh.z.cell_containing(self.depth)]
+        d = self.free_decay or 0.0
+        return math.copysign(math.floor(abs(d) / band + 0.5), d) * band
+
 
 # Below these the interFoam wave decays or breaks up numerically (as in the far-field flume).
 MIN_CELLS_PER_HEIGHT = 4.0

@@ -1,12 +1,16 @@
 // Pair terms: momentum conservation (antisymmetric pair forces) for every physics combination,
 // volume-weighted conservation of the delta-SPH terms, the hydrostatic neutrality of Fourtakas et al. and
-// the neutrality of Antuono et al.'s term on any linear density field, with the kernel cut or not.
+// the neutrality of Antuono et al.'s term on any linear density field, with the kernel cut or not; a
+// two-sided wall's halves acting only on their own side's fluid.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 
+#include "sph/boundaries/geometry.hpp"
 #include "sph/physics/interaction.hpp"
+#include "sph/scene/scene.hpp"
 
 using namespace sph;
 
@@ -162,4 +166,96 @@ TEST(Viscosity, ArtificialOnlyActsOnApproachingPairs) {
     p1 += c.p.mass[i] * (c.p.vx[i] * viscous.ax[i] + c.p.vz[i] * viscous.az[i]);
   }
   EXPECT_LT(p1, p0);
+}
+
+// A wall three particles thick with water on both sides, at h = 1.7 dp (the kernel reaches 3.4 dp, past the
+// wall's far face): the water on the right runs at the wall. Without two_sided the left half of the wall feels
+// it (its density changes), and would push it on to the water on the left; with two_sided it does not.
+namespace {
+
+const char* kThinWall = R"(
+[domain]
+min = [-0.3, -0.3]
+max = [1.5, 1.5]
+[resolution]
+dp = 0.05
+h_factor = 1.7
+[physics]
+kernel = "wendland_c2"
+[time]
+end = 0.1
+[[fluid]]
+min = [0.0, 0.0]
+max = [0.5, 1.0]
+[[fluid]]
+min = [0.65, 0.0]
+max = [1.15, 1.0]
+[[wall]]
+name = "thin"
+min = [0.5, -0.15]
+max = [0.65, 1.2]
+)";
+
+struct WallEvaluation {
+  ParticleStore p;
+  Derivatives d;
+};
+
+WallEvaluation evaluate_thin_wall(const std::vector<std::string>& overrides) {
+  const Scene s = parse_scene(kThinWall, "thin.toml", overrides);
+  WallEvaluation e{build_particles(s).particles, {}};
+  for (std::size_t i = 0; i < e.p.size(); ++i)
+    if (e.p.kind[i] == Kind::Fluid && e.p.x[i] > 0.6) e.p.vx[i] = -1;  // the right water runs at the wall
+  CellGrid grid(-0.3, -0.3, 1.5, 1.5, 2 * s.physics.h);
+  std::vector<LostParticle> lost;
+  grid.sort(e.p, lost);
+  PairScratch scratch;
+  e.d.resize(e.p.size(), false, s.physics.viscosity == ViscosityKind::LaminarSps);
+  select_force_function(s.physics)(s.physics, grid, e.p, scratch, e.d);
+  return e;
+}
+
+// Largest |drho| over the wall particles of the left half (the middle column, on the mid-plane, is the left
+// half's) and of the right half.
+std::pair<double, double> wall_half_drho(const WallEvaluation& e) {
+  double left = 0, right = 0;
+  for (std::size_t i = 0; i < e.p.size(); ++i) {
+    if (e.p.kind[i] == Kind::Fluid) continue;
+    double& half = e.p.x[i] < 0.58 ? left : right;
+    half = std::max(half, std::abs(double(e.d.drho[i])));
+  }
+  return {left, right};
+}
+
+}  // namespace
+
+TEST(TwoSidedWall, EachHalfActsOnlyOnItsOwnSide) {
+  const auto [left_plain, right_plain] = wall_half_drho(evaluate_thin_wall({}));
+  ASSERT_GT(right_plain, 0);
+  EXPECT_GT(left_plain, 0.2 * right_plain);  // the kernel reaches through (measured 0.28): the test can tell
+  const WallEvaluation two = evaluate_thin_wall({"wall[0].two_sided=true"});
+  const auto [left, right] = wall_half_drho(two);
+  EXPECT_EQ(left, 0);
+  EXPECT_GT(right, 0.5 * right_plain);
+  // the left water: what it gets without any water on the right (to float rounding: the SIMD lanes sum the
+  // masked neighbours in another order)
+  const WallEvaluation alone =
+      evaluate_thin_wall({"wall[0].two_sided=true", "fluid[1].min=[1.3, 0.0]", "fluid[1].max=[1.45, 1.0]"});
+  std::map<std::uint32_t, std::size_t> at;
+  for (std::size_t i = 0; i < alone.p.size(); ++i) at[alone.p.id[i]] = i;
+  int compared = 0;
+  for (std::size_t i = 0; i < two.p.size(); ++i) {
+    if (two.p.kind[i] != Kind::Fluid || two.p.x[i] > 0.5) continue;
+    const std::size_t j = at.at(two.p.id[i]);
+    ASSERT_EQ(alone.p.x[j], two.p.x[i]);
+    EXPECT_NEAR(alone.d.ax[j], two.d.ax[i], 1e-5 * (1 + std::abs(two.d.ax[i])));
+    EXPECT_NEAR(alone.d.az[j], two.d.az[i], 1e-5 * (10 + std::abs(two.d.az[i])));
+    EXPECT_NEAR(alone.d.drho[j], two.d.drho[i], 1e-5 * (1 + std::abs(two.d.drho[i])));
+    ++compared;
+  }
+  EXPECT_EQ(compared, 200);
+}
+
+TEST(TwoSidedWall, NeedsABox) {
+  EXPECT_THROW(parse_scene(kThinWall, "thin.toml", {"wall[0].two_sided=true", "wall[0].shape=\"tank\""}), SceneError);
 }

@@ -106,6 +106,15 @@ int paddle_row(const WallSpec& w, double z, double dp) {
   return static_cast<int>(std::clamp(std::floor((z - w.region.min.z) / dp), 0.0, wall_bodies(w, dp) - 1.0));
 }
 
+// The half of a two-sided box wall a point is in (that of its nearest face) and its distance to the
+// mid-plane parallel to that face.
+std::pair<std::uint16_t, double> wall_side(const Region& r, const Point& q) {
+  const double d[4] = {q.x - r.min.x, r.max.x - q.x, q.z - r.min.z, r.max.z - q.z};
+  const auto k = std::min_element(d, d + 4) - d;
+  const double half = k < 2 ? 0.5 * (r.max.x - r.min.x) : 0.5 * (r.max.z - r.min.z);
+  return {static_cast<std::uint16_t>(kSideMinusX + k), std::max(0.0, half - d[k])};
+}
+
 std::vector<Point> wall_points(const WallSpec& w, double dp) {
   if (w.motion.type == MotionSpec::Type::Piston) return piston_points(w.region, w.layers, dp);
   return w.region.shape == Region::Shape::Tank ? tank_points(w.region, w.layers, dp) : lattice_in(w.region, dp);
@@ -121,6 +130,7 @@ BuiltParticles build_particles(const Scene& sc) {
   std::vector<std::uint16_t> wall_body;
   std::vector<Kind> wall_kind;
   std::vector<std::uint16_t> wall_index;
+  std::vector<std::pair<std::uint16_t, double>> wall_sides;
   std::uint16_t body = 0;
   for (std::size_t wi = 0; wi < sc.walls.size(); ++wi) {
     const WallSpec& w = sc.walls[wi];
@@ -133,6 +143,7 @@ BuiltParticles build_particles(const Scene& sc) {
       wall_body.push_back(!moving ? 0 : bodies == 1 ? first : static_cast<std::uint16_t>(first + paddle_row(w, q.z, dp)));
       wall_kind.push_back(moving ? Kind::Moving : Kind::Wall);
       wall_index.push_back(static_cast<std::uint16_t>(wi + 1));
+      wall_sides.push_back(w.two_sided ? wall_side(w.region, q) : std::pair<std::uint16_t, double>{kAllSides, 0.0});
     }
   }
   // Fluid lattice points closer than 0.75 dp to a wall particle are inside the wall and dropped.
@@ -233,7 +244,11 @@ BuiltParticles build_particles(const Scene& sc) {
     return static_cast<real>(eos.density(static_cast<real>(eos.rho0 * g * depth)));
   };
   for (const Point& q : fluid) p.push(q.x, q.z, m, hydrostatic(q), Kind::Fluid);
-  for (std::size_t i = 0; i < walls.size(); ++i) p.push(walls[i].x, walls[i].z, m, hydrostatic(walls[i]), wall_kind[i], wall_body[i], wall_index[i]);
+  for (std::size_t i = 0; i < walls.size(); ++i) {
+    p.push(walls[i].x, walls[i].z, m, hydrostatic(walls[i]), wall_kind[i], wall_body[i], wall_index[i]);
+    p.side.back() = wall_sides[i].first;
+    p.side_offset.back() = static_cast<real>(wall_sides[i].second);
+  }
   out.n_fluid = fluid.size();
   out.n_boundary = walls.size();
   return out;

@@ -9,6 +9,23 @@
 
 namespace sph {
 
+// The half of a two-sided wall a boundary particle is in, named by the outward normal of that half's face.
+enum WallSide : std::uint16_t { kAllSides = 0, kSideMinusX = 1, kSidePlusX = 2, kSideMinusZ = 3, kSidePlusZ = 4 };
+
+// The outward normal (nx, nz) of a side; (0, 0) for kAllSides.
+inline void side_normal(std::uint16_t side, real& nx, real& nz) {
+  nx = side == kSideMinusX ? real(-1) : side == kSidePlusX ? real(1) : real(0);
+  nz = side == kSideMinusZ ? real(-1) : side == kSidePlusZ ? real(1) : real(0);
+}
+
+// Whether boundary particle b (side, side_offset) acts on a fluid particle at (rx, rz) = r_fluid - r_b:
+// the fluid is on b's side of the mid-plane, which lies side_offset behind b.
+inline bool side_sees(std::uint16_t side, real side_offset, real rx, real rz) {
+  real nx, nz;
+  side_normal(side, nx, nz);
+  return side == kAllSides || rx * nx + rz * nz > -side_offset;
+}
+
 struct ParticleStore {
   std::vector<pos_t> x, z;          // position (m)
   std::vector<real> vx, vz;         // velocity (m/s)
@@ -26,6 +43,13 @@ struct ParticleStore {
   // SPS sub-particle stress tau/rho (Dalrymple & Rogers 2006), symmetric 2x2.
   std::vector<real> tau_xx, tau_xz, tau_zz;
 
+  // A wall with water on two opposite sides (scene key two_sided): each of its particles acts only on the
+  // fluid on its own side of the wall's mid-plane, so that the kernel does not carry pressure through a wall
+  // thinner than its reach. side: 0 every particle; else the half it is in (WallSide); side_offset: its
+  // distance to the mid-plane (m), which moves with it.
+  std::vector<std::uint16_t> side;
+  std::vector<real> side_offset;
+
   std::size_t size() const { return x.size(); }
   void resize(std::size_t n);
   void push(pos_t px, pos_t pz, real m, real density, Kind k, std::uint16_t b = 0, std::uint16_t w = 0);
@@ -40,7 +64,7 @@ struct ParticleStore {
   template <class F>
   void for_each_field(F&& f) {
     f(x); f(z); f(vx); f(vz); f(rho); f(mass); f(kind); f(body); f(wall); f(id);
-    f(x0); f(z0); f(vx0); f(vz0); f(rho0); f(tau_xx); f(tau_xz); f(tau_zz);
+    f(x0); f(z0); f(vx0); f(vz0); f(rho0); f(tau_xx); f(tau_xz); f(tau_zz); f(side); f(side_offset);
   }
 
  private:

@@ -25,6 +25,7 @@ template <class K>
 void prepare(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, PairScratch& s) {
   const std::size_t n = p.size();
   s.x.resize(n); s.z.resize(n); s.p_rho2.resize(n); s.cs.resize(n); s.fluid.resize(n);
+  s.side_nx.resize(n); s.side_nz.resize(n); s.side_offset.resize(n);
   if constexpr (K::tensile_correction) s.tensile.resize(n);
   const pos_t x0 = grid.x_min(), z0 = grid.z_min();
 #pragma omp parallel for schedule(static)
@@ -36,6 +37,9 @@ void prepare(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStor
     s.p_rho2[i] = pr / (rho * rho);
     s.cs[i] = opt.eos.sound_speed(rho);
     s.fluid[i] = p.kind[i] == Kind::Fluid ? 1 : 0;
+    // every particle sees every other (0, 0, 1) unless it is in a half of a two-sided wall
+    side_normal(p.side[i], s.side_nx[i], s.side_nz[i]);
+    s.side_offset[i] = p.side[i] == kAllSides ? real(1) : p.side_offset[i];
     if constexpr (K::tensile_correction) s.tensile[i] = s.p_rho2[i] * (pr > 0 ? 0.01f : -0.2f);
   }
 }
@@ -70,6 +74,9 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
   const real* __restrict prho2 = s.p_rho2.data();
   const real* __restrict cs = s.cs.data();
   const real* __restrict fluid = s.fluid.data();
+  const real* __restrict snx = s.side_nx.data();
+  const real* __restrict snz = s.side_nz.data();
+  const real* __restrict soff = s.side_offset.data();
   const real* __restrict tau_xx = p.tau_xx.data();
   const real* __restrict tau_xz = p.tau_xz.data();
   const real* __restrict tau_zz = p.tau_zz.data();
@@ -95,13 +102,15 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
         real ax = 0, az = 0, drho = 0, visc_max = 0, xsx = 0, xsz = 0;
         real gxx = 0, gxz = 0, gzx = 0, gzz = 0;  // velocity gradient du/dx, du/dz, dw/dx, dw/dz
         if (!fluid[i]) {
-          // Dynamic boundary particle: density from continuity with the fluid around it; no force.
+          // Dynamic boundary particle: density from continuity with the fluid around it (on its side of a
+          // two-sided wall); no force.
+          const real nxi = snx[i], nzi = snz[i], offi = soff[i];
           for (int r = 0; r < nr; ++r) {
 #pragma omp simd reduction(+ : drho)
             for (std::size_t j = nb[r].begin; j < nb[r].end; ++j) {
               const real rx = xi - xs[j], rz = zi - zs[j];
               const real r2 = std::max(rx * rx + rz * rz, tiny);
-              const real in = (r2 < supp2 && r2 > tiny) ? fluid[j] : real(0);
+              const real in = (r2 < supp2 && r2 > tiny && -(rx * nxi + rz * nzi) > -offi) ? fluid[j] : real(0);
               const real fac = in * kernel.fac_in(std::sqrt(r2) * kernel.inv_h);
               drho += mass[j] * fac * ((vxi - vx[j]) * rx + (vzi - vz[j]) * rz);
             }
@@ -116,7 +125,8 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
           for (std::size_t j = nb[r].begin; j < nb[r].end; ++j) {  // size_t: a plain induction for the vectoriser
             const real rx = xi - xs[j], rz = zi - zs[j];
             const real r2 = std::max(rx * rx + rz * rz, tiny);
-            const real in = (r2 < supp2 && r2 > tiny) ? real(1) : real(0);
+            // a particle of a two-sided wall acts only on the fluid on its side (fluid j: always true)
+            const real in = (r2 < supp2 && r2 > tiny && rx * snx[j] + rz * snz[j] > -soff[j]) ? real(1) : real(0);
             const real q = std::sqrt(r2) * kernel.inv_h;
             Pair pr{rx, rz, r2, in * kernel.fac_in(q), vxi - vx[j], vzi - vz[j], rhoi, rho[j], mass[j], ci, cs[j]};
             const real gx = pr.fac * rx, gz = pr.fac * rz;
@@ -284,7 +294,7 @@ Vec2 wall_force(const PhysicsOptions& opt, const CellGrid& grid, const ParticleS
           if (p.kind[j] != Kind::Fluid) continue;
           const real rx = static_cast<real>(p.x[j] - p.x[b]), rz = static_cast<real>(p.z[j] - p.z[b]);
           const real r2 = rx * rx + rz * rz;
-          if (r2 >= supp2 || r2 <= 0) continue;
+          if (r2 >= supp2 || r2 <= 0 || !side_sees(p.side[b], p.side_offset[b], rx, rz)) continue;
           const real fac = kernel.fac(std::sqrt(r2) * kernel.inv_h);
           real pij = opt.eos.pressure(p.rho[j]) / (p.rho[j] * p.rho[j]) + pb;
           const real vdotr = (p.vx[j] - p.vx[b]) * rx + (p.vz[j] - p.vz[b]) * rz;

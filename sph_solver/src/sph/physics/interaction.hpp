@@ -48,6 +48,7 @@ struct Derivatives {
 struct PairScratch {
   std::vector<real> x, z, p_rho2, cs, tensile;
   std::vector<real> fluid;  // 1 for fluid, 0 for boundary particles
+  std::vector<real> side_nx, side_nz, side_offset;  // a two-sided wall's halves (ParticleStore::side); (0, 0, 1) else
   std::vector<real> grad_rho_x, grad_rho_z, volume;  // renormalised density gradient, m/rho (antuono2010)
   // On several MPI ranks: copies a per-particle field of the owned edge columns into the neighbours' ghosts,
   // for what a first pass computes and the pair pass reads of a ghost (the density gradient).

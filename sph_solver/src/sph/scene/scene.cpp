@@ -489,6 +489,10 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     w.name = s.string("name", "wall" + std::to_string(sc.walls.size()));
     w.region = read_region(s, true);
     w.layers = s.integer("layers", 3, 1, 20);
+    w.two_sided = s.boolean("two_sided", false);
+    if (w.two_sided && w.region.shape != Region::Shape::Box)
+      s.fail("two_sided", "needs shape = \"box\" (its halves are split at the box's mid-planes); valid: false for a " +
+                              std::string(w.region.shape == Region::Shape::Tank ? "tank" : "polygon"));
     Section m = s.table("motion");
     if (!m.has("type") && !m.keys().empty())
       m.fail("type", "missing; the motion table sets " + Section::join(m.keys()) +
@@ -543,7 +547,8 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
           if (!m.has(key))
             m.fail(key, "missing; a " + theory + " piston" + (theory_given ? "" : " (the default theory)") +
                             " needs height (m) and period (s) of its wave");
-        ps.height = m.required_number("height", "m", 0, INFINITY, true);
+        // height = 0: the paddle only absorbs (a free-decay test's sea); period sets its filters' time scale
+        ps.height = m.required_number("height", "m", 0, INFINITY);
         ps.period = m.required_number("period", "s", 0, INFINITY, true);
         // The wave has to exist on the particle lattice: a wavelength of a few particles at the least.
         const double gm = std::hypot(g.x, g.z);
@@ -566,6 +571,9 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
                                " m (Miche 1944); valid: 0 < height <= " + Section::fmt(h_max) + " m");
         const std::string ab = m.choice("absorption", "long_wave", {"none", "long_wave", "linear"});
         ps.absorption = ab == "none" ? PistonSpec::Absorption::None : ab == "linear" ? PistonSpec::Absorption::Linear : PistonSpec::Absorption::LongWave;
+        if (ps.height == 0 && ps.absorption == PistonSpec::Absorption::None)
+          m.fail("height", "0 with absorption = \"none\" leaves a paddle that never moves; valid: height > 0, or an "
+                           "absorbing paddle (absorption = \"long_wave\" or \"linear\"), or a wall without motion");
       }
       ps.phase = m.number("phase", 0, "rad");
       // The far field is already ramped: a coupled paddle follows it from rest unless asked otherwise.

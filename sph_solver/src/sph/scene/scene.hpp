@@ -45,6 +45,7 @@ struct WallSpec {
   std::string name;
   Region region;
   int layers = 3;
+  bool two_sided = false;  // water on two opposite sides: each half acts only on its own side's fluid
   MotionSpec motion;
 };
 
