@@ -191,6 +191,20 @@ def validate_owc(out: Path) -> bool:
     return passed
 
 
+def validate_free_decay(out: Path) -> bool:
+    """The chamber's free decay at the study resolution: natural periods within 3 % between the models."""
+    import shutil
+    from .free_decay import run_and_report
+    runs = REPO_ROOT / "runs" / "studies" / "free_decay"
+    decay = run_and_report(runs, quick=False)
+    (out / "free_decay.json").write_text(json.dumps({"case": "free_decay", **decay}, indent=1))
+    shutil.copyfile(runs / "free_decay.png", out / "free_decay.png")
+    c = decay["comparison"]
+    print(f"free_decay: SPH / RANS natural period {c['natural_period_ratio']:.4f}, damping ratio "
+          f"{c['damping_ratio_sph']:.3f} / {c['damping_ratio_rans']:.3f} -> {'passed' if c['passed'] else 'FAILED'}")
+    return bool(c["passed"])
+
+
 def validate_far_field(out: Path) -> bool:
     from . import far_field
     return bool(far_field.validate(out / "far_field.json")["passed"])
@@ -198,7 +212,7 @@ def validate_far_field(out: Path) -> bool:
 
 CASES = {"dam_break": validate_dam_break, "still_tank": validate_still_tank, "wave_flume": validate_wave_flume,
          "wave_reflection": validate_wave_reflection, "far_field": validate_far_field,
-         "coupled_flume": validate_coupled_flume, "owc": validate_owc}
+         "coupled_flume": validate_coupled_flume, "free_decay": validate_free_decay, "owc": validate_owc}
 
 
 def validate(out: Path, which: list[str]) -> int:
