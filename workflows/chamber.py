@@ -4,7 +4,8 @@
 the back wall, z up from the flat bed, still water at z = depth). From it:
 - `foam_case_config(geometry, height, period, **options)` gives the RANS case (foam_cases.owc_chamber);
 - `sph_walls_and_gauges(geometry, dp)` gives the SPH [[wall]] and [[gauge]] tables of the same chamber;
-- `standalone_scene(geometry, height, period, dp)` gives a complete SPH scene with a piston in front.
+- `standalone_scene(geometry, height, period, dp)` gives a complete SPH scene with a piston in front;
+- `free_decay_scene(geometry, displacement, period, dp)` the same chamber released from a raised level, no waves.
 
 `python -m workflows.chamber` regenerates scenes/owc_standalone.toml (the canonical chamber, §6 of DESIGN.md).
 """
