@@ -5,7 +5,6 @@ import dataclasses
 import math
 import subprocess
 import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -26,13 +26,12 @@ import numpy as np
 import tomli_w
 
 from .analysis import fit_harmonics, group_velocity, phase_lag_from_fits, wavenumber, wrap_phase_deg
-from .far_field import cache_root, run_far_field
+from .far_field import run_far_field
 from .far_field_scene import SceneError, plan
 from .sph_run import SphResult, SphRunError, run_sph_cached
 from .toolchain import find_sph
 
 __all__ = ["CoupledPlan", "CoupledStages", "GaugeComparison", "compare", "plan_coupled", "run_coupled", "run_stages"]
-
 
 
 @dataclass(frozen=True)

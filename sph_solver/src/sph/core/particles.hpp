@@ -12,19 +12,17 @@ namespace sph {
 // The half of a two-sided wall a boundary particle is in, named by the outward normal of that half's face.
 enum WallSide : std::uint16_t { kAllSides = 0, kSideMinusX = 1, kSidePlusX = 2, kSideMinusZ = 3, kSidePlusZ = 4 };
 
-// The outward normal (nx, nz) of a side; (0, 0) for kAllSides.
-inline void side_normal(std::uint16_t side, real& nx, real& nz) {
+// A particle's side as a plane test: the outward normal (nx, nz) of its half and the distance `offset` to
+// the mid-plane behind it; (0, 0, 1) for kAllSides, which every fluid particle passes.
+inline void side_plane(std::uint16_t side, real side_offset, real& nx, real& nz, real& offset) {
   nx = side == kSideMinusX ? real(-1) : side == kSidePlusX ? real(1) : real(0);
   nz = side == kSideMinusZ ? real(-1) : side == kSidePlusZ ? real(1) : real(0);
+  offset = side == kAllSides ? real(1) : side_offset;
 }
 
-// Whether boundary particle b (side, side_offset) acts on a fluid particle at (rx, rz) = r_fluid - r_b:
-// the fluid is on b's side of the mid-plane, which lies side_offset behind b.
-inline bool side_sees(std::uint16_t side, real side_offset, real rx, real rz) {
-  real nx, nz;
-  side_normal(side, nx, nz);
-  return side == kAllSides || rx * nx + rz * nz > -side_offset;
-}
+// Whether a boundary particle with side plane (nx, nz, offset) acts on a fluid particle at (rx, rz) =
+// r_fluid - r_boundary: the fluid is on the boundary particle's side of the mid-plane.
+inline bool side_sees(real nx, real nz, real offset, real rx, real rz) { return rx * nx + rz * nz > -offset; }
 
 struct ParticleStore {
   std::vector<pos_t> x, z;          // position (m)

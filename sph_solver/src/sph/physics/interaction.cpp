@@ -37,9 +37,7 @@ void prepare(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStor
     s.p_rho2[i] = pr / (rho * rho);
     s.cs[i] = opt.eos.sound_speed(rho);
     s.fluid[i] = p.kind[i] == Kind::Fluid ? 1 : 0;
-    // every particle sees every other (0, 0, 1) unless it is in a half of a two-sided wall
-    side_normal(p.side[i], s.side_nx[i], s.side_nz[i]);
-    s.side_offset[i] = p.side[i] == kAllSides ? real(1) : p.side_offset[i];
+    side_plane(p.side[i], p.side_offset[i], s.side_nx[i], s.side_nz[i], s.side_offset[i]);
     if constexpr (K::tensile_correction) s.tensile[i] = s.p_rho2[i] * (pr > 0 ? 0.01f : -0.2f);
   }
 }
@@ -110,7 +108,7 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
             for (std::size_t j = nb[r].begin; j < nb[r].end; ++j) {
               const real rx = xi - xs[j], rz = zi - zs[j];
               const real r2 = std::max(rx * rx + rz * rz, tiny);
-              const real in = (r2 < supp2 && r2 > tiny && -(rx * nxi + rz * nzi) > -offi) ? fluid[j] : real(0);
+              const real in = (r2 < supp2 && r2 > tiny && side_sees(nxi, nzi, offi, -rx, -rz)) ? fluid[j] : real(0);
               const real fac = in * kernel.fac_in(std::sqrt(r2) * kernel.inv_h);
               drho += mass[j] * fac * ((vxi - vx[j]) * rx + (vzi - vz[j]) * rz);
             }
@@ -126,7 +124,7 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
             const real rx = xi - xs[j], rz = zi - zs[j];
             const real r2 = std::max(rx * rx + rz * rz, tiny);
             // a particle of a two-sided wall acts only on the fluid on its side (fluid j: always true)
-            const real in = (r2 < supp2 && r2 > tiny && rx * snx[j] + rz * snz[j] > -soff[j]) ? real(1) : real(0);
+            const real in = (r2 < supp2 && r2 > tiny && side_sees(snx[j], snz[j], soff[j], rx, rz)) ? real(1) : real(0);
             const real q = std::sqrt(r2) * kernel.inv_h;
             Pair pr{rx, rz, r2, in * kernel.fac_in(q), vxi - vx[j], vzi - vz[j], rhoi, rho[j], mass[j], ci, cs[j]};
             const real gx = pr.fac * rx, gz = pr.fac * rz;
@@ -287,6 +285,8 @@ Vec2 wall_force(const PhysicsOptions& opt, const CellGrid& grid, const ParticleS
     for (std::size_t b = 0; b < p.size(); ++b) {
       if (p.wall[b] != wall || p.x[b] < lo_x || p.x[b] > hi_x || p.z[b] < lo_z || p.z[b] > hi_z) continue;
       const real pb = opt.eos.pressure(p.rho[b]) / (p.rho[b] * p.rho[b]), cb = opt.eos.sound_speed(p.rho[b]);
+      real bnx, bnz, boff;
+      side_plane(p.side[b], p.side_offset[b], bnx, bnz, boff);
       const int cx = grid.cell_x(p.x[b]), cz = grid.cell_z(p.z[b]);
       for (int dx = -1; dx <= 1; ++dx) {
         const CellRange r = grid.column_range(cx + dx, cz - 1, cz + 1);
@@ -294,7 +294,7 @@ Vec2 wall_force(const PhysicsOptions& opt, const CellGrid& grid, const ParticleS
           if (p.kind[j] != Kind::Fluid) continue;
           const real rx = static_cast<real>(p.x[j] - p.x[b]), rz = static_cast<real>(p.z[j] - p.z[b]);
           const real r2 = rx * rx + rz * rz;
-          if (r2 >= supp2 || r2 <= 0 || !side_sees(p.side[b], p.side_offset[b], rx, rz)) continue;
+          if (r2 >= supp2 || r2 <= 0 || !side_sees(bnx, bnz, boff, rx, rz)) continue;
           const real fac = kernel.fac(std::sqrt(r2) * kernel.inv_h);
           real pij = opt.eos.pressure(p.rho[j]) / (p.rho[j] * p.rho[j]) + pb;
           const real vdotr = (p.vx[j] - p.vx[b]) * rx + (p.vz[j] - p.vz[b]) * rz;
