@@ -6,7 +6,8 @@ field 5 cells per H; two analysis periods; at T = 5 s this RANS mesh diverged, w
 now detects from interFoam's collapsing time step): it asserts the pipeline and physical sanity bounds, not the
 study's accuracy (`make validate` / `make study-*` at the study resolution do that). Bounds: 0.3 < K < 3
 (the RANS chamber on its default mesh measured K = 0.95 at T = 7 s); a model's harmonic and zero-crossing
-K agree within 25 %; every figure finite; the far field's incident height at the wall within 15 % of H.
+K agree within 25 %; the window's K within 10 % of the range of its per-period K; every figure finite;
+the far field's incident height at the wall within 15 % of H.
 """
 from __future__ import annotations
 
@@ -46,6 +47,10 @@ def test_tiny_chamber_runs_both_models_and_reports(tiny_case, tmp_path):
             assert math.isfinite(r[key]), (r["model"], key, r[key])
         assert 0.3 < r["K"] < 3.0, r
         assert abs(r["K_zero_crossing"] / r["K"] - 1) < 0.25, r
+        # one K per whole period of the window; the whole window's fit lies among them (10 % for phase drift)
+        kp = r["K_per_period"]
+        assert len(kp) == round(TINY.analysis_periods) and all(math.isfinite(k) for k in kp), r
+        assert 0.9 * min(kp) <= r["K"] <= 1.1 * max(kp), r
         # the incident wave the far field delivers at the wall is the one asked for (coarse mesh: 15 %)
         assert abs(r["H_incident_far_field"] / TINY.height - 1) < 0.15, r
     study = Study("resonance", "tiny", (TINY,), (("sph", "rans"),))

@@ -38,7 +38,8 @@ def main_job(out: Path, threads: int | None = None) -> int:
     for r in rows:
         cond = "" if r["phi_out_in_well_conditioned"] else " (ill-conditioned: eta_out near a node)"
         print(f"  {r['model'].upper():4s}: K = {r['K']:.3f} (zero-crossing {r['K_zero_crossing']:.3f}, own-gauge incident "
-              f"{r['K_separated']:.3f}), phi = {r['phi_deg']:.1f} deg, phi_out_in = {r['phi_out_in_deg']:.1f} deg{cond}, "
+              f"{r['K_separated']:.3f}; spread over the window's periods {r['K_period_spread']:.2f}), "
+              f"phi = {r['phi_deg']:.1f} deg, phi_out_in = {r['phi_out_in_deg']:.1f} deg{cond}, "
               f"reflection {r['reflection']:.2f}, wall time {r['wall_time_s']:.0f} s")
     print(f"main job done in {time.perf_counter() - t0:.0f} s: report {page}")
     return 0
