@@ -123,8 +123,9 @@ def _k_per_period(s: ModelSeries, incident_t: np.ndarray, incident_eta: np.ndarr
                   window: tuple[float, float]) -> list[float]:
     """K from the first-harmonic fit of each whole period of the (already whole-period) analysis window."""
     n = int(round((window[1] - window[0]) / period))
+    t, eta_in = _finite(s.t, s.eta_in)
     starts = [window[0] + i * period for i in range(n)]
-    return [fit_harmonics(*_finite(s.t, s.eta_in), period, window=(t0, t0 + period)).height
+    return [fit_harmonics(t, eta_in, period, window=(t0, t0 + period)).height
             / fit_harmonics(incident_t, incident_eta, period, window=(t0, t0 + period)).height for t0 in starts]
 
 
@@ -138,6 +139,7 @@ def chamber_metrics(s: ModelSeries, incident_t: np.ndarray, incident_eta: np.nda
     sep = separate_mansard_funke(s.t, [np.nan_to_num(e) for e in s.eta_reflection], s.x_reflection, depth,
                                  period, window=inc.window)
     a_inc = float(inc.amplitudes[0])
+    K = inside.height / inc.height
     k_periods = _k_per_period(s, incident_t, incident_eta, period, inc.window)
     # Wall-force peaks of the signal low-passed at 4/T (zero phase): the SPH wall force carries the weakly
     # compressible model's acoustic noise, several times the wave load; raw peaks are kept beside them.
@@ -149,11 +151,11 @@ def chamber_metrics(s: ModelSeries, incident_t: np.ndarray, incident_eta: np.nda
         peaks.update({f"{name}_max": float(lp[sel_u].max()), f"{name}_min": float(lp[sel_u].min()),
                       f"{name}_raw_max": float(ff[sel].max()), f"{name}_raw_min": float(ff[sel].min())})
     return {
-        "K": inside.height / inc.height,
+        "K": K,
         "K_zero_crossing": zc_in.H_mean / zc_inc.H_mean,
         # is the window steady? K of each whole period in it, and their spread relative to K
         "K_per_period": k_periods,
-        "K_period_spread": (max(k_periods) - min(k_periods)) / (inside.height / inc.height),
+        "K_period_spread": (max(k_periods) - min(k_periods)) / K,
         "phi_deg": phase_lag_from_fits(inc, inside),
         "phi_out_in_deg": phase_lag_from_fits(out, inside),
         "phi_out_in_well_conditioned": bool(out.amplitudes[0] >= ILL_CONDITIONED * a_inc),
