@@ -1,0 +1,112 @@
+"""The runs behind the README's "Why the chamber's K differs between the models" (issue 7), each through the
+study's own stages and caches (a rerun with the same inputs does no work):
+
+  rans-long CELLS LEVEL PERIODS [H]   the RANS chamber for PERIODS periods: K of every period from t = 28 s
+  sph-long N                          the coupled SPH chamber of `make run` (dp 0.25) run to the end of an
+                                      N-period analysis window (12: t = 138 s), K of every period from 28 s
+  sph-variant DP KEY=VALUE ...        the coupled SPH chamber of `make run` at DP with scene overrides
+                                      (e.g. physics.viscosity=artificial physics.alpha=0.01 resolution.h_factor=1.3)
+
+All at T = 7 s against the quick far field of `make run` (far field dp = 0.2 m); H = 2 m unless given.
+Run from the repository root: .venv/bin/python tools/chamber_k_diagnostics.py rans-long 10 0 20
+"""
+from __future__ import annotations
+
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from workflows.analysis import fit_harmonics  # noqa: E402
+from workflows.chamber import foam_case_config  # noqa: E402
+from workflows.coupled import run_far_field_stage, run_stages  # noqa: E402
+from workflows.owc_rans import run_owc_rans  # noqa: E402
+from workflows.owc_study import _incident, _sph_series, chamber_metrics, coupled_chamber_scene  # noqa: E402
+from workflows.studies import QUICK  # noqa: E402
+
+OUT = Path("runs/diagnostics")
+FIRST = 28.0  # s: the incident wave's front has reached the chamber
+
+
+def _per_period(t: np.ndarray, eta: np.ndarray, period: float, h_incident: float) -> tuple[list[float], list[float]]:
+    ok = np.isfinite(eta)
+    ks, means = [], []
+    t0 = FIRST
+    while t0 + period <= t[ok][-1]:
+        f = fit_harmonics(t[ok], eta[ok], period, window=(t0, t0 + period))
+        ks.append(f.height / h_incident)
+        means.append(float(f.mean))
+        t0 += period
+    return ks, means
+
+
+def _report(label: str, ks: list[float], means: list[float]) -> None:
+    settled = ks[3:]  # from t = 49 s
+    print(f"{label}: K per period from t = {FIRST:g} s {np.round(ks, 3).tolist()}; from t = {FIRST + 21:g} s mean "
+          f"{np.mean(settled):.3f}, s.d. {np.std(settled, ddof=1):.3f}; mean eta_in per period {np.round(means, 3).tolist()}")
+
+
+def _incident_height(spec) -> float:
+    _, coupling = run_far_field_stage(coupled_chamber_scene(spec), OUT / "far_field", progress=False)
+    t, eta = _incident(coupling)
+    return fit_harmonics(t, eta, spec.period, window=spec.window()).height
+
+
+def rans_long(cells: float, level: int, periods: float, height: float = 2.0) -> None:
+    spec = replace(QUICK, height=height, period=7.0)
+    case = foam_case_config(spec.chamber(), height, spec.period, cells_per_height=cells, mesh_level=level,
+                            end_periods=periods)
+    r = run_owc_rans(case, progress=False)
+    ks, means = _per_period(r.t, r.eta_in, spec.period, _incident_height(spec))
+    _report(f"RANS {cells:g} cells per H, level {level} ({r.cells} cells, {r.wall_time_s:.0f} s)", ks, means)
+
+
+def sph_long(analysis_periods: float) -> None:
+    spec = replace(QUICK, period=7.0, height=2.0, analysis_periods=analysis_periods)
+    st = run_stages(coupled_chamber_scene(spec), OUT / f"sph_long_{analysis_periods:g}", progress=False)
+    s = _sph_series(st.sph_dir / "gauges.h5", spec.chamber())
+    t, eta = _incident(st.coupling)
+    ks, means = _per_period(s.t, s.eta_in, spec.period, fit_harmonics(t, eta, spec.period, window=spec.window()).height)
+    _report(f"SPH dp {spec.dp:g} ({st.sph_summary['particles']} particles, {st.sph_summary['wall_time_s']:.0f} s)", ks, means)
+
+
+def sph_variant(dp: float, overrides: list[str]) -> None:
+    spec = replace(QUICK, period=7.0, height=2.0, dp=dp)
+    scene = coupled_chamber_scene(spec)
+    for item in overrides:
+        key, _, text = item.partition("=")
+        section, _, name = key.partition(".")
+        if not (section in scene and name and text):
+            raise SystemExit(f"override {item!r}: expected SECTION.KEY=VALUE with SECTION one of {sorted(scene)}")
+        try:
+            value: object = float(text)
+        except ValueError:
+            value = text
+        scene[section][name] = value
+    tag = "_".join(o.replace("=", "-").replace(".", "-") for o in overrides) or "default"
+    st = run_stages(scene, OUT / f"sph_dp{dp:g}_{tag}", progress=False)
+    g = spec.chamber()
+    t, eta = _incident(st.coupling)
+    m = chamber_metrics(_sph_series(st.sph_dir / "gauges.h5", g), t, eta, spec.period, g.depth, spec.window())
+    print(f"SPH dp {dp:g} {' '.join(overrides)}: " + ", ".join(
+        f"{k} {m[k]:.3f}" for k in ("K", "K_separated", "K_period_spread", "phi_deg", "phi_out_in_deg", "reflection"))
+        + f"; {st.sph_summary['wall_time_s']:.0f} s")
+
+
+def main(argv: list[str]) -> None:
+    if not argv or argv[0] not in ("rans-long", "sph-long", "sph-variant"):
+        raise SystemExit(__doc__)
+    cmd, args = argv[0], argv[1:]
+    if cmd == "rans-long":
+        rans_long(float(args[0]), int(args[1]), float(args[2]), *(float(a) for a in args[3:4]))
+    elif cmd == "sph-long":
+        sph_long(float(args[0]))
+    else:
+        sph_variant(float(args[0]), args[1:])
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
