@@ -12,6 +12,7 @@ Run from the repository root: .venv/bin/python tools/chamber_k_diagnostics.py ra
 """
 from __future__ import annotations
 
+import math
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -24,29 +25,25 @@ from workflows.analysis import fit_harmonics  # noqa: E402
 from workflows.chamber import foam_case_config  # noqa: E402
 from workflows.coupled import run_far_field_stage, run_stages  # noqa: E402
 from workflows.owc_rans import run_owc_rans  # noqa: E402
-from workflows.owc_study import _incident, _sph_series, chamber_metrics, coupled_chamber_scene  # noqa: E402
+from workflows.owc_study import _incident, _sph_series, chamber_metrics, coupled_chamber_scene, period_fits  # noqa: E402
 from workflows.studies import QUICK  # noqa: E402
 
 OUT = Path("runs/diagnostics")
 FIRST = 28.0  # s: the incident wave's front has reached the chamber
+SETTLING = 3  # periods after FIRST left out of the mean
 
 
 def _per_period(t: np.ndarray, eta: np.ndarray, period: float, h_incident: float) -> tuple[list[float], list[float]]:
-    ok = np.isfinite(eta)
-    ks, means = [], []
-    t0 = FIRST
-    while t0 + period <= t[ok][-1]:
-        f = fit_harmonics(t[ok], eta[ok], period, window=(t0, t0 + period))
-        ks.append(f.height / h_incident)
-        means.append(float(f.mean))
-        t0 += period
-    return ks, means
+    """K and mean level of every whole period from FIRST to the end of the series."""
+    n = math.floor((t[np.isfinite(eta)][-1] - FIRST) / period + 1e-9)
+    fits = period_fits(t, eta, period, FIRST, n)
+    return [f.height / h_incident for f in fits], [float(f.mean) for f in fits]
 
 
-def _report(label: str, ks: list[float], means: list[float]) -> None:
-    settled = ks[3:]  # from t = 49 s
-    print(f"{label}: K per period from t = {FIRST:g} s {np.round(ks, 3).tolist()}; from t = {FIRST + 21:g} s mean "
-          f"{np.mean(settled):.3f}, s.d. {np.std(settled, ddof=1):.3f}; mean eta_in per period {np.round(means, 3).tolist()}")
+def _report(label: str, period: float, ks: list[float], means: list[float]) -> None:
+    settled = ks[SETTLING:]
+    print(f"{label}: K per period from t = {FIRST:g} s {np.round(ks, 3).tolist()}; from t = {FIRST + SETTLING * period:g} s "
+          f"mean {np.mean(settled):.3f}, s.d. {np.std(settled, ddof=1):.3f}; mean eta_in per period {np.round(means, 3).tolist()}")
 
 
 def _incident_height(spec) -> float:
@@ -61,7 +58,7 @@ def rans_long(cells: float, level: int, periods: float, height: float = 2.0) -> 
                             end_periods=periods)
     r = run_owc_rans(case, progress=False)
     ks, means = _per_period(r.t, r.eta_in, spec.period, _incident_height(spec))
-    _report(f"RANS {cells:g} cells per H, level {level} ({r.cells} cells, {r.wall_time_s:.0f} s)", ks, means)
+    _report(f"RANS {cells:g} cells per H, level {level} ({r.cells} cells, {r.wall_time_s:.0f} s)", spec.period, ks, means)
 
 
 def sph_long(analysis_periods: float) -> None:
@@ -70,7 +67,8 @@ def sph_long(analysis_periods: float) -> None:
     s = _sph_series(st.sph_dir / "gauges.h5", spec.chamber())
     t, eta = _incident(st.coupling)
     ks, means = _per_period(s.t, s.eta_in, spec.period, fit_harmonics(t, eta, spec.period, window=spec.window()).height)
-    _report(f"SPH dp {spec.dp:g} ({st.sph_summary['particles']} particles, {st.sph_summary['wall_time_s']:.0f} s)", ks, means)
+    _report(f"SPH dp {spec.dp:g} ({st.sph_summary['particles']} particles, {st.sph_summary['wall_time_s']:.0f} s)", spec.period,
+            ks, means)
 
 
 def sph_variant(dp: float, overrides: list[str]) -> None:

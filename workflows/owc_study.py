@@ -28,13 +28,13 @@ import numpy as np
 
 from foam_cases.owc_chamber.config import DEFAULT_NUMERICS
 
-from .analysis import (fit_harmonics, group_velocity, lowpass_zero_phase, phase_lag_from_fits,
+from .analysis import (HarmonicFit, fit_harmonics, group_velocity, lowpass_zero_phase, phase_lag_from_fits,
                        separate_mansard_funke, zero_crossing_heights)
 from .chamber import ChamberGeometry, chamber_geometry, foam_case_config, standalone_scene
 from .coupled import run_far_field_stage, run_stages
 from .owc_rans import run_owc_rans
 
-__all__ = ["ChamberSpec", "ModelSeries", "chamber_metrics", "coupled_chamber_scene", "run_case"]
+__all__ = ["ChamberSpec", "ModelSeries", "chamber_metrics", "coupled_chamber_scene", "period_fits", "run_case"]
 
 ILL_CONDITIONED = 0.2   # |eta_out| / incident amplitude below which phi_out_in is not reported as valid
 FLUME_WAVELENGTHS = 2.0  # inlet to the front wall: the coupling section sits 1 L from the inlet
@@ -119,14 +119,19 @@ def _finite(t: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return t[ok], eta[ok]
 
 
+def period_fits(t: np.ndarray, eta: np.ndarray, period: float, start: float, n: int) -> list[HarmonicFit]:
+    """Harmonic fits of each of n whole periods from `start` (non-finite samples dropped)."""
+    t, eta = _finite(t, eta)
+    starts = [start + i * period for i in range(n)]
+    return [fit_harmonics(t, eta, period, window=(t0, t0 + period)) for t0 in starts]
+
+
 def _k_per_period(s: ModelSeries, incident_t: np.ndarray, incident_eta: np.ndarray, period: float,
                   window: tuple[float, float]) -> list[float]:
     """K from the first-harmonic fit of each whole period of the (already whole-period) analysis window."""
     n = int(round((window[1] - window[0]) / period))
-    t, eta_in = _finite(s.t, s.eta_in)
-    starts = [window[0] + i * period for i in range(n)]
-    return [fit_harmonics(t, eta_in, period, window=(t0, t0 + period)).height
-            / fit_harmonics(incident_t, incident_eta, period, window=(t0, t0 + period)).height for t0 in starts]
+    return [inside.height / inc.height for inside, inc in zip(period_fits(s.t, s.eta_in, period, window[0], n),
+                                                              period_fits(incident_t, incident_eta, period, window[0], n))]
 
 
 def chamber_metrics(s: ModelSeries, incident_t: np.ndarray, incident_eta: np.ndarray, period: float,
