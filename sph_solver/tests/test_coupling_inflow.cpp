@@ -19,14 +19,16 @@ namespace {
 constexpr double kG = 9.81;
 
 struct LinearWave {
-  double h = 10, a = 0.01, T = 4, current = 0;  // current: a uniform mean flow added to u
+  double h = 10, a = 0.01, T = 4, current = 0;  // current: a uniform mean flow added to u ...
+  double current_from = 0;                       // ... from this time on (a step)
   double w() const { return 2 * M_PI / T; }
   double k() const { return wavenumber(w(), h); }
   double eta(double t) const { return a * std::cos(w() * t); }
+  double mean_flow(double t) const { return t >= current_from ? current : 0.0; }
   double u(double t, double z) const {
-    return current + a * w() * std::cosh(k() * z) / std::sinh(k() * h) * std::cos(w() * t);
+    return mean_flow(t) + a * w() * std::cosh(k() * z) / std::sinh(k() * h) * std::cos(w() * t);
   }
-  double q(double t) const { return current * h + a * w() / k() * std::cos(w() * t); }  // integral of u, bed to SWL
+  double q(double t) const { return mean_flow(t) * h + a * w() / k() * std::cos(w() * t); }  // integral of u, bed to SWL
 };
 
 // A coupling file as the far field writes it, from a linear wave: 50 samples per period, a column of
@@ -188,29 +190,42 @@ TEST(CouplingInflow, SceneChecksTheFileAgainstTheScene) {
             std::string::npos);
 }
 
-// A mean current in the far field (Stokes drift, return flow) is not a wave: a layer that followed it would
-// walk away. The layer keeps the wave (within 1 %) and drops the current.
-TEST(CouplingInflow, ProfileLayersDropTheMeanCurrent) {
+// A mean current in the far field (Stokes drift, return flow, the set-up a ramped front carries) is not a
+// wave: a paddle that followed it would walk away. In both modes the paddle keeps the wave (amplitude within
+// 1 %, phase within 0.5 degrees: the centred one-period mean shifts nothing) and drops a current that starts
+// as a step at t = 10 s, without the net displacement a one-sided running mean would leave (current x tau,
+// 0.6 m here).
+TEST(CouplingInflow, CoupledPaddlesDropTheMeanCurrentWithoutShiftOrDisplacement) {
   LinearWave wave;
   wave.current = 0.05;
-  PistonSpec s = coupled(write_file(wave, 200, "owc_coupling_current.h5"), PistonSpec::CouplingMode::Profile, true);
-  s.layer_z = 5;
-  s.drift_fraction = 1e6;  // drift correction off: the running mean alone must remove the current
-  PistonWavemaker p(s);
-  const double dt = 2e-3, T = wave.T;
-  double t = 0, mean = 0, c = 0, sn = 0;
-  const int n = static_cast<int>(T / dt);
-  for (int i = 0; i < 40 * n; ++i, t += dt) {
-    p.begin_step(t, dt, NAN);
-    if (i >= 39 * n) {
-      mean += p.velocity() / n;
-      c += p.velocity() * std::cos(wave.w() * t) * 2.0 / n;
-      sn += p.velocity() * std::sin(wave.w() * t) * 2.0 / n;
+  wave.current_from = 10;
+  const std::string file = write_file(wave, 200, "owc_coupling_current.h5");
+  for (const auto mode : {PistonSpec::CouplingMode::FluxPiston, PistonSpec::CouplingMode::Profile}) {
+    PistonSpec s = coupled(file, mode, true);
+    s.layer_z = 5;
+    s.drift_fraction = 1e6;  // drift correction off: the signal's own mean removal must do it
+    PistonWavemaker p(s);
+    const double dt = 2e-3, T = wave.T;
+    double t = 0, mean = 0, c = 0, sn = 0, x_mean = 0;
+    const int n = static_cast<int>(T / dt);
+    for (int i = 0; i < 40 * n; ++i, t += dt) {
+      p.begin_step(t, dt, NAN);
+      if (i >= 39 * n) {
+        mean += p.velocity() / n;
+        x_mean += p.position_at(t) / n;
+        c += p.velocity() * std::cos(wave.w() * t) * 2.0 / n;
+        sn += p.velocity() * std::sin(wave.w() * t) * 2.0 / n;
+      }
     }
+    const bool flux = mode == PistonSpec::CouplingMode::FluxPiston;
+    // Flux piston: the depth-mean velocity times kh/m1 is the Biesel piston's velocity amplitude.
+    const double amp = flux ? wave.a * wave.w() / wave.k() / wave.h * p.transfer()
+                            : wave.u(0, 5) - wave.mean_flow(0);
+    EXPECT_LT(std::abs(mean), 0.02 * wave.current) << flux;
+    EXPECT_NEAR(std::hypot(c, sn), amp, 0.01 * amp) << flux;
+    EXPECT_NEAR(std::atan2(sn, c) * 180 / M_PI, 0.0, 0.5) << flux;  // the wave's u is cos(wt)
+    EXPECT_LT(std::abs(x_mean), 0.01 * wave.current * T) << flux;
   }
-  const double amp = wave.u(0, 5) - wave.current;
-  EXPECT_LT(std::abs(mean), 0.02 * wave.current);
-  EXPECT_NEAR(std::hypot(c, sn), amp, 0.01 * amp);
 }
 
 // Found by tests/test_scene_fuzz.py: a coupling file with a wave period of 0 or a NaN depth passed the

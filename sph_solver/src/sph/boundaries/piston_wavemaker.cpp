@@ -38,6 +38,8 @@ PistonWavemaker::PistonWavemaker(PistonSpec spec) : spec_(std::move(spec)) {
       const double s = std::sinh(kh);
       second_ = spec_.height * spec_.height / (32 * spec_.depth) * (3 * std::cosh(kh) / (s * s * s) - 2 / m1_);
     }
+    if (spec_.theory == PistonSpec::Theory::Coupled && spec_.coupling && spec_.coupling->t_end() > 0)
+      tabulate_coupled_means();
   }
 }
 
@@ -67,8 +69,52 @@ double PistonWavemaker::series_value(double t) const {
 
 double PistonWavemaker::coupled_velocity(double t) const {
   const CouplingInflow& c = *spec_.coupling;
-  if (spec_.coupling_mode == PistonSpec::CouplingMode::Profile) return c.u(t, spec_.layer_z);
-  return transfer_ * c.flux(t) / (c.meta().depth + c.eta(t));
+  const double raw = spec_.coupling_mode == PistonSpec::CouplingMode::Profile
+                         ? c.u(t, spec_.layer_z)
+                         : transfer_ * c.flux(t) / (c.meta().depth + c.eta(t));
+  return raw - table_value(velocity_mean_, t);
+}
+
+void PistonWavemaker::tabulate_coupled_means() {
+  // Fine steps of the far field's interpolant (a quarter of its sample interval) and the trapezoidal
+  // integral from t = 0; before t = 0 the far field is at rest, so the window's part there adds nothing.
+  const CouplingInflow& c = *spec_.coupling;
+  const double period = spec_.period, end = c.t_end();
+  const std::size_t n = static_cast<std::size_t>(std::ceil(end / (0.25 * c.meta().sample_interval))) + 1;
+  table_step_ = end / static_cast<double>(n - 1);
+  auto centred_mean = [&](auto&& signal) {
+    std::vector<double> integral(n, 0.0), mean(n, 0.0);
+    double prev = signal(0.0);
+    for (std::size_t i = 1; i < n; ++i) {
+      const double v = signal(table_step_ * static_cast<double>(i));
+      integral[i] = integral[i - 1] + 0.5 * (prev + v) * table_step_;
+      prev = v;
+    }
+    auto integral_at = [&](double t) {
+      if (t <= 0) return 0.0;
+      const double f = std::min(t, end) / table_step_;
+      const std::size_t i = std::min(static_cast<std::size_t>(f), n - 2);
+      return integral[i] + (f - static_cast<double>(i)) * (integral[i + 1] - integral[i]);
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      // Near the file's end the window is cut there (the last half period's mean is one-sided).
+      const double t = table_step_ * static_cast<double>(i), hi = std::min(t + 0.5 * period, end);
+      mean[i] = (integral_at(hi) - integral_at(t - 0.5 * period)) / (hi - (t - 0.5 * period));
+    }
+    return mean;
+  };
+  velocity_mean_ = centred_mean([&](double t) {
+    return spec_.coupling_mode == PistonSpec::CouplingMode::Profile ? c.u(t, spec_.layer_z)
+                                                                    : transfer_ * c.flux(t) / (c.meta().depth + c.eta(t));
+  });
+  eta_mean_ = centred_mean([&](double t) { return c.eta(t); });
+}
+
+double PistonWavemaker::table_value(const std::vector<double>& table, double t) const {
+  if (table.empty()) return 0;
+  const double f = std::clamp(t / table_step_, 0.0, static_cast<double>(table.size() - 1));
+  const std::size_t i = std::min(static_cast<std::size_t>(f), table.size() - 2);
+  return table[i] + (f - static_cast<double>(i)) * (table[i + 1] - table[i]);
 }
 
 double PistonWavemaker::target_position(double t) const {
@@ -115,8 +161,8 @@ double PistonWavemaker::target_elevation(double t, double x) const {
   if (spec_.theory == PistonSpec::Theory::Coupled) {
     // The far-field wave at x in front of the section: eta(x_c) delayed by the travel time x/c. Exact for
     // a regular wave and its bound harmonics, which travel at the primary wave's phase speed.
-    const double c = omega_ / k_;
-    return ramp(t) * spec_.coupling->eta(t - x / c);
+    const double c = omega_ / k_, at = t - x / c;
+    return ramp(t) * (spec_.coupling->eta(at) - table_value(eta_mean_, at));
   }
   if (spec_.theory == PistonSpec::Theory::Series || omega_ == 0) return 0;  // no theory for a user signal
   // The generated wave is in phase with the paddle velocity at the paddle: eta = H/2 cos(wt + phase - kx).
@@ -134,10 +180,6 @@ void PistonWavemaker::begin_step(double t, double dt, double eta_measured, doubl
   t_ = t;
   double u = 0.5 * (target_velocity(t) + target_velocity(t + dt));
   const double tau = spec_.drift_periods * std::max(spec_.period, 1e-9);
-  if (spec_.theory == PistonSpec::Theory::Coupled && spec_.coupling_mode == PistonSpec::CouplingMode::Profile) {
-    signal_mean_ += (u - signal_mean_) * std::min(1.0, dt / tau);
-    u -= signal_mean_;
-  }
   correction_ = 0;
   if (spec_.absorption != PistonSpec::Absorption::None && std::isfinite(eta_measured)) {
     const double gain = spec_.absorption == PistonSpec::Absorption::Linear && m1_ > 0
@@ -168,7 +210,6 @@ void PistonWavemaker::restore(const State& s) {
   error_mean_ = s.error_mean;
   error_lp_ = s.error_lp;
   error_mean2_ = s.error_mean2;
-  signal_mean_ = s.signal_mean;
 }
 
 double PistonWavemaker::ursell() const {

@@ -8,9 +8,14 @@
 //  - the far field through the one-way coupling (DESIGN.md section 5): mode flux_piston moves the paddle with
 //    U_p = Q(t)/(h + eta(t)) times the linear transfer correction kh/m1(kh) (a depth-uniform paddle driven by
 //    the depth-mean velocity under-generates by 1 - m1/kh: 27 % at T = 4 s, h = 10 m); mode profile makes
-//    each paddle layer a wave-maker of its own, moving with the far field's u(z_layer, t) less its running
-//    mean over the drift time scale (the far field's mean current, Stokes drift and return flow, is not a
-//    wave; a layer following it would walk metres away in a few periods);
+//    each paddle layer a wave-maker of its own, moving with the far field's u(z_layer, t). In both modes the
+//    signal's slow part, its mean over one period centred on t, is removed: the far field's mean current
+//    (Stokes drift, return flow, the set-up the ramped front carries; the mean of Q/(h + eta) at a fixed
+//    section is -0.015 m/s at T = 7 s, H = 2 m) is not a wave, and a periodic paddle in the closed SPH flume
+//    has zero mean velocity, so a paddle following it walks away. The far field is known for the whole run,
+//    so the mean is taken over the whole period around t, which passes the wave and its harmonics with gain 1
+//    and no phase shift and leaves no net displacement after a step in the mean (a one-sided running mean
+//    over tau leaves u_step tau). The absorption target has its level's centred mean removed likewise;
 //  - active absorption (Schaffer & Klopman 2000 in its long-wave form, as in SPHyCE/Didier et al. 2016):
 //    u_corr = G (eta_target - eta_measured) at a gauge moving with the paddle, G = sqrt(g/h), or the exact
 //    linear piston gain w/m1 at the wave frequency;
@@ -84,10 +89,8 @@ class PistonWavemaker {
   const PistonSpec& spec() const { return spec_; }
 
   // State for checkpoints and logs.
-  struct State { double t, x, u, mean, correction, drift, error_mean, error_lp, signal_mean, error_mean2; };
-  State state() const {
-    return {t_, x_, u_, mean_, correction_, drift_, error_mean_, error_lp_, signal_mean_, error_mean2_};
-  }
+  struct State { double t, x, u, mean, correction, drift, error_mean, error_lp, error_mean2; };
+  State state() const { return {t_, x_, u_, mean_, correction_, drift_, error_mean_, error_lp_, error_mean2_}; }
   void restore(const State& s);
 
  private:
@@ -96,8 +99,14 @@ class PistonWavemaker {
   double series_value(double t) const;
   PistonSpec spec_;
   double coupled_velocity(double t) const;
+  void tabulate_coupled_means();
+  double table_value(const std::vector<double>& table, double t) const;
   double omega_ = 0, k_ = 0, m1_ = 1, stroke_ = 0, second_ = 0, transfer_ = 1;
-  double t_ = 0, x_ = 0, u_ = 0, mean_ = 0, correction_ = 0, drift_ = 0, error_mean_ = 0, error_lp_ = 0, signal_mean_ = 0, error_mean2_ = 0;
+  // Coupled: the centred one-period means of the raw velocity signal and of the far field's eta, sampled
+  // every table_step_ from t = 0.
+  std::vector<double> velocity_mean_, eta_mean_;
+  double table_step_ = 0;
+  double t_ = 0, x_ = 0, u_ = 0, mean_ = 0, correction_ = 0, drift_ = 0, error_mean_ = 0, error_lp_ = 0, error_mean2_ = 0;
 };
 
 }  // namespace sph
