@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from . import REPO_ROOT
+from .analysis import wavenumber
 from .sph_run import run_sph
 from .validation import dam_break, still_tank, wave_flume, wave_reflection
 
@@ -99,46 +100,65 @@ def validate_wave_reflection(out: Path) -> bool:
     return passed
 
 
-def validate_coupled_flume(out: Path) -> bool:
-    """Both coupling modes at T = 4, 7, 12 s (H/dp = 10), and flux_piston at T = 4 s without the transfer
-    correction, which must under-generate by about 1 - m1/kh = 27 %."""
+def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12.0)) -> bool:
+    """Both coupling modes at T = 4, 7, 12 s (H/dp = 10), and the transfer correction's proof: flux_piston at
+    T = 4 s open loop (no absorption, whose feedback would make up part of the deficit) with and without the
+    correction, the second generating m1/kh = 0.73 of the first (1 - m1/kh = 27 % under-generation).
+    `periods` runs a subset (the json names the cases it ran)."""
     from .coupled import run_coupled
     from .validation.coupled_flume import scene_for
-    cases = [(T, mode, True) for T in (4.0, 7.0, 12.0) for mode in ("flux_piston", "profile")] + [(4.0, "flux_piston", False)]
+    cases = ([(T, mode, True, True) for T in periods for mode in ("flux_piston", "profile")]
+             + ([(4.0, "flux_piston", True, False), (4.0, "flux_piston", False, False)] if 4.0 in periods else []))
     rows, passed = [], True
-    for T, mode, transfer in cases:
-        scene = scene_for(T, mode, transfer)
+    for T, mode, transfer, absorption in cases:
+        scene = scene_for(T, mode, transfer, absorption=absorption)
         name = scene["scene"]["name"]
         try:
             r = json.loads(run_coupled(scene, RUNS / name, progress=True).read_text())
         except Exception as exc:  # a failed case is reported and the others still run
-            rows.append({"case": name, "T": T, "mode": mode, "transfer_correction": transfer, "status": str(exc)})
+            rows.append({"case": name, "T": T, "mode": mode, "transfer_correction": transfer, "absorption": absorption,
+                         "status": str(exc)})
             passed = False
             print(f"{name}: FAILED to run: {exc}")
             continue
         g = {x["name"]: x for x in r["gauges"]}
         amp = [g[n]["amplitude_ratio"] for n in ("eta_0.5L", "eta_1L")]
         phase = [g[n]["phase_diff_deg"] for n in ("eta_0.5L", "eta_1L")]
-        if transfer:
-            ok = (all(abs(a - 1) <= 0.05 for a in amp) and all(abs(p) <= 10 for p in phase)
-                  and abs(r["paddle_mean_over_stroke"]) <= 0.05 and r["mean_level_change_over_depth"] <= 0.005)
-        else:
-            ok = abs((amp[0] - 1) - (-0.27)) <= 0.05  # the predicted under-generation, within a few percent
-        passed &= ok
-        rows.append({"case": name, "T": T, "mode": mode, "transfer_correction": transfer, "passed": ok,
-                     "amplitude_ratio": amp, "phase_diff_deg": phase, "paddle_mean_over_stroke": r["paddle_mean_over_stroke"],
-                     "mean_level_change_over_depth": r["mean_level_change_over_depth"], "run": str(RUNS / name),
-                     "sph_wall_time_s": r["sph_summary"]["wall_time_s"]})
+        row = {"case": name, "T": T, "mode": mode, "transfer_correction": transfer, "absorption": absorption,
+               "amplitude_ratio": amp, "phase_diff_deg": phase, "paddle_mean_over_stroke": r["paddle_mean_over_stroke"],
+               "mean_level_change_over_depth": r["mean_level_change_over_depth"], "run": str(RUNS / name),
+               "sph_wall_time_s": r["sph_summary"]["wall_time_s"]}
+        if absorption:
+            row["passed"] = (all(abs(a - 1) <= 0.05 for a in amp) and all(abs(p) <= 10 for p in phase)
+                             and abs(r["paddle_mean_over_stroke"]) <= 0.05 and r["mean_level_change_over_depth"] <= 0.005)
+        elif not transfer:
+            with_correction = next((x for x in rows if x["T"] == T and not x["absorption"] and x["transfer_correction"]
+                                    and "amplitude_ratio" in x), None)
+            kh = float(wavenumber(2 * np.pi / T, float(scene["far_field"]["wave"]["depth"]))) * float(scene["far_field"]["wave"]["depth"])
+            predicted = (2 * (np.cosh(2 * kh) - 1) / (np.sinh(2 * kh) + 2 * kh)) / kh  # m1/kh
+            if with_correction is not None:
+                row["amplitude_over_corrected"] = [a / b for a, b in zip(amp, with_correction["amplitude_ratio"])]
+                row["predicted_m1_over_kh"] = float(predicted)
+                row["passed"] = all(abs(x - predicted) <= 0.03 for x in row["amplitude_over_corrected"])
+            else:
+                row["passed"] = False
+        if "passed" in row:
+            passed &= row["passed"]
+        rows.append(row)
+        verdict = {True: "passed", False: "FAILED"}.get(row.get("passed"), "reference for the next case")
         print(f"{name}: SPH/RANS amplitude {amp[0]:.3f} (0.5 L), {amp[1]:.3f} (1 L); phase {phase[0]:+.1f}, {phase[1]:+.1f} deg; "
-              f"paddle mean {100 * r['paddle_mean_over_stroke']:+.1f} % stroke -> {'passed' if ok else 'FAILED'}")
+              f"paddle mean {100 * r['paddle_mean_over_stroke']:+.1f} % stroke"
+              + (f"; over the corrected run {row['amplitude_over_corrected'][0]:.3f}, {row['amplitude_over_corrected'][1]:.3f} "
+                 f"(m1/kh = {row['predicted_m1_over_kh']:.3f})" if "amplitude_over_corrected" in row else "")
+              + f" -> {verdict}")
     (out / "coupled_flume.json").write_text(json.dumps({
         "case": "coupled_flume", "criteria": "SPH first harmonic at 0.5 L and 1 L within 5 % of the far field's, phase "
-        "within 10 deg; paddle mean within 5 % of the stroke; mean level change <= 0.5 % of depth; without the transfer "
-        "correction at T = 4 s: amplitude ratio 0.73 +- 0.05", "passed": passed, "cases": rows}, indent=1))
+        "within 10 deg; paddle mean within 5 % of the stroke; mean level change <= 0.5 % of depth; open loop at T = 4 s: "
+        "the amplitude without the transfer correction over the amplitude with it = m1/kh +- 0.03", "passed": passed, "cases": rows}, indent=1))
     done = [r for r in rows if "amplitude_ratio" in r]
     fig, ax = plt.subplots(figsize=(6, 3.5))
     for mode, marker in (("flux_piston", "o"), ("profile", "s")):
-        pts = [(r["T"], r["amplitude_ratio"][1]) for r in done if r["mode"] == mode and r["transfer_correction"]]
+        pts = [(r["T"], r["amplitude_ratio"][1]) for r in done if r["mode"] == mode and r["transfer_correction"] and r["absorption"]]
         if pts:
             ax.plot(*zip(*pts), marker, label=f"{mode}, 1 L")
     ax.axhspan(0.95, 1.05, color="0.9", label="±5 %")

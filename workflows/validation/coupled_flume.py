@@ -13,7 +13,10 @@ BASE_PERIOD = 7.0
 
 
 def scene_for(period: float, mode: str = "flux_piston", transfer_correction: bool = True,
-              dp: float | None = None, settled_periods: float = 4.0) -> dict:
+              dp: float | None = None, settled_periods: float = 4.0, absorption: bool = True) -> dict:
+    """absorption = False: the paddle follows the far field open loop (no active absorption), so that the
+    generation of the paddle signal alone is measured (the absorption's feedback makes up part of any
+    generation error: at T = 4 s it turned a 27 % smaller paddle signal into a 10 % smaller wave)."""
     base = scene_file.load(SCENE)
     depth = float(base["far_field"]["wave"]["depth"])
     L0, L, cg = wavelength(BASE_PERIOD, depth), wavelength(period, depth), group_velocity(period, depth)
@@ -35,12 +38,15 @@ def scene_for(period: float, mode: str = "flux_piston", transfer_correction: boo
     s["far_field"]["wave"]["period"] = period
     motion = s["wall"][1]["motion"]
     motion.update(coupling_mode=mode, transfer_correction=transfer_correction)
+    if not absorption:
+        motion["absorption"] = "none"
     if dp is not None:
         s["resolution"]["dp"] = dp
     ramp = float(s["far_field"]["wave"]["ramp_periods"]) * period
     x_far = L + max(g["x"] for g in s["gauge"])  # x_c is one wavelength from the far field's inlet
     s["time"]["end"] = round(ramp + x_far / cg + (1 + settled_periods) * period, 1)
     s["output"]["gauge_interval"] = period / 100
-    s["scene"]["name"] = f"coupled_flume_T{period:g}_{mode}{'' if transfer_correction else '_no_transfer'}"
+    s["scene"]["name"] = (f"coupled_flume_T{period:g}_{mode}{'' if transfer_correction else '_no_transfer'}"
+                          f"{'' if absorption else '_open_loop'}")
     return s
 

@@ -107,7 +107,11 @@ void Gauges::sample(const State& s) {
       case GaugeSpec::Kind::Paddle: {
         const Body& b = s.bodies[g.spec.wall];
         const auto st = b.piston->state();
-        value = b.disp;
+        // A layered paddle is logged as the piston displacing the same water: its wet layers' displaced
+        // volume over the depth (its surface layer alone, wet only under crests, runs ahead of it).
+        const PistonSpec& ps = b.piston->spec();
+        const bool layered = ps.theory == PistonSpec::Theory::Coupled && ps.coupling_mode == PistonSpec::CouplingMode::Profile;
+        value = layered ? b.displaced / ps.depth : b.disp;
         g.velocity.push_back(st.u);
         g.correction.push_back(st.correction);
         g.drift.push_back(st.drift);

@@ -111,7 +111,8 @@ void write_gauges(const fs::path& path, const std::vector<GaugeSeries>& series) 
         case GaugeSpec::Kind::Force: kind = "force"; units = "N/m (x; value_z: z)"; grp.write("value_z", g.value_z); break;
         case GaugeSpec::Kind::Paddle:
           kind = "paddle";
-          units = "m (displacement; velocity m/s, correction and drift m/s, eta_gauge m)";
+          units = "m (displacement, of a layered paddle its displaced water over the depth; velocity m/s, "
+                  "correction and drift m/s, eta_gauge m)";
           grp.write("velocity", g.velocity);
           grp.write("correction", g.correction);
           grp.write("drift", g.drift);

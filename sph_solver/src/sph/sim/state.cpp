@@ -110,7 +110,9 @@ void State::steer_wavemakers(double dt) {
   std::vector<double> extra(bodies.size(), 0.0);
   for (std::size_t b = 1; b < bodies.size(); ++b) {
     Body& body = bodies[b];
-    if (!body.piston || body.gauge_body != b || displaced[b] == 0.0) continue;
+    if (!body.piston || body.gauge_body != b) continue;
+    body.displaced = displaced[b];
+    if (displaced[b] == 0.0) continue;
     const PistonSpec& ps = body.piston->spec();
     const double tau = ps.drift_periods * std::max(ps.period, 1e-9);
     body.displaced_mean += (displaced[b] - body.displaced_mean) * std::min(1.0, dt / tau);

@@ -20,8 +20,9 @@ struct Body {
   double gauge_zero = NAN;                // piston: still level its absorption gauge read at t = 0 (z, m)
   std::size_t gauge_body = 0;             // piston: the body whose absorption gauge it reads (itself, or the
                                           // surface layer of a layered paddle: one gauge for all layers)
-  double displaced_mean = 0;              // layered paddle (its gauge body): running mean of the water volume
-                                          // its wet layers displace, per unit width (m^2)
+  double displaced = 0;                   // layered paddle (its gauge body): the water volume its wet layers
+                                          // displace, per unit width (m^2), as of the last step
+  double displaced_mean = 0;              // ... and its running mean
   std::string name;
   std::optional<PistonWavemaker> piston;  // set for a wave-maker: its motion is decided step by step
 
