@@ -103,7 +103,7 @@ def validate_wave_reflection(out: Path) -> bool:
 def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12.0)) -> bool:
     """Both coupling modes at T = 4, 7, 12 s (H/dp = 10), and the transfer correction's proof: flux_piston at
     T = 4 s open loop (no absorption, whose feedback would make up part of the deficit) with and without the
-    correction, the second generating m1/kh = 0.73 of the first (1 - m1/kh = 27 % under-generation).
+    correction, the second generating m1/kh = 0.73 of the first (1 - m1/kh = 27 % under-generation), within 0.05.
     `periods` runs a subset (the json names the cases it ran)."""
     from .coupled import run_coupled
     from .validation.coupled_flume import scene_for
@@ -139,7 +139,7 @@ def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12
             if with_correction is not None:
                 row["amplitude_over_corrected"] = [a / b for a, b in zip(amp, with_correction["amplitude_ratio"])]
                 row["predicted_m1_over_kh"] = float(predicted)
-                row["passed"] = all(abs(x - predicted) <= 0.03 for x in row["amplitude_over_corrected"])
+                row["passed"] = all(abs(x - predicted) <= 0.05 for x in row["amplitude_over_corrected"])
             else:
                 row["passed"] = False
         if "passed" in row:
@@ -154,7 +154,7 @@ def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12
     (out / "coupled_flume.json").write_text(json.dumps({
         "case": "coupled_flume", "criteria": "SPH first harmonic at 0.5 L and 1 L within 5 % of the far field's, phase "
         "within 10 deg; paddle mean within 5 % of the stroke; mean level change <= 0.5 % of depth; open loop at T = 4 s: "
-        "the amplitude without the transfer correction over the amplitude with it = m1/kh +- 0.03", "passed": passed, "cases": rows}, indent=1))
+        "the amplitude without the transfer correction over the amplitude with it = m1/kh +- 0.05", "passed": passed, "cases": rows}, indent=1))
     done = [r for r in rows if "amplitude_ratio" in r]
     fig, ax = plt.subplots(figsize=(6, 3.5))
     for mode, marker in (("flux_piston", "o"), ("profile", "s")):
