@@ -67,13 +67,13 @@ double PistonWavemaker::series_value(double t) const {
   return vs[i - 1] + w * (vs[i] - vs[i - 1]);
 }
 
-double PistonWavemaker::coupled_velocity(double t) const {
+double PistonWavemaker::coupled_signal(double t) const {
   const CouplingInflow& c = *spec_.coupling;
-  const double raw = spec_.coupling_mode == PistonSpec::CouplingMode::Profile
-                         ? c.u(t, spec_.layer_z)
-                         : transfer_ * c.flux(t) / (c.meta().depth + c.eta(t));
-  return raw - table_value(velocity_mean_, t);
+  if (spec_.coupling_mode == PistonSpec::CouplingMode::Profile) return c.u(t, spec_.layer_z);
+  return transfer_ * c.flux(t) / (c.meta().depth + c.eta(t));
 }
+
+double PistonWavemaker::coupled_velocity(double t) const { return coupled_signal(t) - table_value(velocity_mean_, t); }
 
 void PistonWavemaker::tabulate_coupled_means() {
   // Fine steps of the far field's interpolant (a quarter of its sample interval) and the trapezoidal
@@ -103,10 +103,7 @@ void PistonWavemaker::tabulate_coupled_means() {
     }
     return mean;
   };
-  velocity_mean_ = centred_mean([&](double t) {
-    return spec_.coupling_mode == PistonSpec::CouplingMode::Profile ? c.u(t, spec_.layer_z)
-                                                                    : transfer_ * c.flux(t) / (c.meta().depth + c.eta(t));
-  });
+  velocity_mean_ = centred_mean([&](double t) { return coupled_signal(t); });
   eta_mean_ = centred_mean([&](double t) { return c.eta(t); });
 }
 

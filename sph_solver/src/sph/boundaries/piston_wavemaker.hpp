@@ -98,7 +98,8 @@ class PistonWavemaker {
   double ramp_rate(double t) const;
   double series_value(double t) const;
   PistonSpec spec_;
-  double coupled_velocity(double t) const;
+  double coupled_signal(double t) const;    // the far field's paddle velocity as read
+  double coupled_velocity(double t) const;  // ... less its centred one-period mean
   void tabulate_coupled_means();
   double table_value(const std::vector<double>& table, double t) const;
   double omega_ = 0, k_ = 0, m1_ = 1, stroke_ = 0, second_ = 0, transfer_ = 1;
