@@ -20,6 +20,7 @@ from workflows.analysis import (
     lowpass_zero_phase,
     phase_lag_deg,
     phase_lag_from_fits,
+    piston_m1,
     separate_goda_suzuki,
     separate_mansard_funke,
     wavelength,
@@ -94,6 +95,14 @@ def test_wavenumber_matches_bracketed_root_and_limits() -> None:
     assert isinstance(wavenumber(1.0, 10.0), float)
     assert wavelength(np.array([[4.0, 7.0]]), 10.0).shape == (1, 2)
     assert LENGTH == pytest.approx(59.82, abs=0.01)
+
+
+def test_piston_m1_limits() -> None:
+    # Biesel: a piston in shallow water makes H = kh S; in deep water H = 2 S.
+    k_shallow = float(wavenumber(2.0 * math.pi / 200.0, 1.0))
+    assert piston_m1(200.0, 1.0) == pytest.approx(k_shallow * 1.0, rel=1e-3)
+    assert piston_m1(2.0, 100.0) == pytest.approx(2.0, rel=1e-9)
+    assert piston_m1(7.0, 10.0) == pytest.approx(1.02754, rel=1e-4)  # H / 1.9464 m, the wave_reflection stroke
 
 
 @pytest.mark.parametrize(

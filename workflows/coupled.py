@@ -25,7 +25,7 @@ import h5py
 import numpy as np
 import tomli_w
 
-from .analysis import fit_harmonics, group_velocity, phase_lag_from_fits, wavenumber, wrap_phase_deg
+from .analysis import fit_harmonics, group_velocity, phase_lag_from_fits, piston_m1, wavenumber, wrap_phase_deg
 from .far_field import run_far_field
 from .far_field_scene import SceneError, plan
 from .sph_run import SphResult, SphRunError, run_sph_cached
@@ -190,8 +190,7 @@ def compare(p: CoupledPlan, coupling: Path, gauges_h5: Path) -> dict:
         t_p, x_p = paddle["t"][()], paddle["value"][()]
         lo, hi = rows[0].window[0], rows[-1].window[1]
         sel = (t_p >= lo) & (t_p <= hi)
-        kh = k * p.depth
-        stroke = p.height * (np.sinh(2 * kh) + 2 * kh) / (2 * (np.cosh(2 * kh) - 1))  # H / m1 (Biesel)
+        stroke = p.height / piston_m1(p.period, p.depth)
         paddle_mean = float(np.mean(x_p[sel]))
     return {"x_c": x_c, "gauges": [r.__dict__ for r in rows], "paddle_mean_m": paddle_mean, "stroke_m": float(stroke),
             "paddle_mean_over_stroke": paddle_mean / float(stroke),

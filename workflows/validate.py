@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from . import REPO_ROOT
-from .analysis import wavenumber
+from .analysis import piston_m1, wavenumber
 from .sph_run import run_sph
 from .validation import dam_break, still_tank, wave_flume, wave_reflection
 
@@ -134,8 +134,8 @@ def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12
         elif not transfer:
             with_correction = next((x for x in rows if x["T"] == T and not x["absorption"] and x["transfer_correction"]
                                     and "amplitude_ratio" in x), None)
-            kh = float(wavenumber(2 * np.pi / T, float(scene["far_field"]["wave"]["depth"]))) * float(scene["far_field"]["wave"]["depth"])
-            predicted = (2 * (np.cosh(2 * kh) - 1) / (np.sinh(2 * kh) + 2 * kh)) / kh  # m1/kh
+            depth = float(scene["far_field"]["wave"]["depth"])
+            predicted = piston_m1(T, depth) / (float(wavenumber(2 * np.pi / T, depth)) * depth)
             if with_correction is not None:
                 row["amplitude_over_corrected"] = [a / b for a, b in zip(amp, with_correction["amplitude_ratio"])]
                 row["predicted_m1_over_kh"] = float(predicted)

@@ -5,7 +5,7 @@ One module per published method. Conventions shared by all of them: a component
 a·cos(ωt − θ) has phase θ referred to t = 0 of the signals' clock (θ grows with lag), and
 incident waves travel towards +x, towards the reflector.
 """
-from .dispersion import G, group_velocity, wavelength, wavenumber
+from .dispersion import G, group_velocity, piston_m1, wavelength, wavenumber
 from .harmonic_fit import HarmonicFit, fit_harmonics, wrap_phase_deg
 from .owc_metrics import amplification_factor, amplification_from_fits, phase_lag_deg, phase_lag_from_fits
 from ._reflection import ReflectionResult
@@ -25,6 +25,7 @@ __all__ = [
     "lowpass_zero_phase",
     "phase_lag_deg",
     "phase_lag_from_fits",
+    "piston_m1",
     "separate_goda_suzuki",
     "separate_mansard_funke",
     "wavelength",

@@ -49,6 +49,15 @@ def wavelength(period: ArrayLike, depth: ArrayLike, g: float = G) -> float | np.
     return 2.0 * np.pi / wavenumber(2.0 * np.pi / period_a, depth, g)
 
 
+def piston_m1(period: ArrayLike, depth: ArrayLike, g: float = G) -> float | np.ndarray:
+    """Biesel (1951) piston transfer function m1 = H/S = 2(cosh 2kh − 1)/(sinh 2kh + 2kh) of a linear wave of
+    period T (s) in depth h (m): the stroke S of a piston making height H."""
+    omega = 2.0 * np.pi / _positive_finite(period, "period")
+    kh = wavenumber(omega, depth, g) * np.asarray(depth, dtype=float)
+    m1 = 2.0 * (np.cosh(2.0 * kh) - 1.0) / (np.sinh(2.0 * kh) + 2.0 * kh)
+    return float(m1) if np.ndim(m1) == 0 else m1
+
+
 def group_velocity(period: ArrayLike, depth: ArrayLike, g: float = G) -> float | np.ndarray:
     """Group velocity c_g = c/2 (1 + 2kh/sinh 2kh) (m/s) of a linear wave of period T (s) in depth h (m)."""
     omega = 2.0 * np.pi / _positive_finite(period, "period")

@@ -96,8 +96,7 @@ std::vector<Point> piston_points(const Region& r, int layers, double dp) {
 int wall_bodies(const WallSpec& w, double dp) {
   if (w.motion.type == MotionSpec::Type::None) return 0;
   const PistonSpec& ps = w.motion.piston;
-  if (w.motion.type == MotionSpec::Type::Piston && ps.theory == PistonSpec::Theory::Coupled &&
-      ps.coupling_mode == PistonSpec::CouplingMode::Profile)
+  if (w.motion.type == MotionSpec::Type::Piston && ps.layered())
     return static_cast<int>(std::max(1L, std::lround((w.region.max.z - w.region.min.z) / dp)));
   return 1;
 }

@@ -90,16 +90,11 @@ void PistonWavemaker::tabulate_coupled_means() {
       integral[i] = integral[i - 1] + 0.5 * (prev + v) * table_step_;
       prev = v;
     }
-    auto integral_at = [&](double t) {
-      if (t <= 0) return 0.0;
-      const double f = std::min(t, end) / table_step_;
-      const std::size_t i = std::min(static_cast<std::size_t>(f), n - 2);
-      return integral[i] + (f - static_cast<double>(i)) * (integral[i + 1] - integral[i]);
-    };
     for (std::size_t i = 0; i < n; ++i) {
-      // Near the file's end the window is cut there (the last half period's mean is one-sided).
-      const double t = table_step_ * static_cast<double>(i), hi = std::min(t + 0.5 * period, end);
-      mean[i] = (integral_at(hi) - integral_at(t - 0.5 * period)) / (hi - (t - 0.5 * period));
+      // table_value clamps: the integral is 0 before t = 0. Near the file's end the window is cut there
+      // (the last half period's mean is one-sided).
+      const double t = table_step_ * static_cast<double>(i), lo = t - 0.5 * period, hi = std::min(t + 0.5 * period, end);
+      mean[i] = (table_value(integral, hi) - table_value(integral, lo)) / (hi - lo);
     }
     return mean;
   };

@@ -58,6 +58,8 @@ struct PistonSpec {
   bool transfer_correction = true;    // flux_piston: kh/m1 at the far field's wave period
   double layer_z = 0;                 // profile: this layer's height above the bed (m)
   double gravity = 9.81;
+  // A profile paddle is one body per particle row, each layer a wave-maker of its own.
+  bool layered() const { return theory == Theory::Coupled && coupling_mode == CouplingMode::Profile; }
 };
 
 class PistonWavemaker {

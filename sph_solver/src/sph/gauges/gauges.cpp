@@ -110,8 +110,7 @@ void Gauges::sample(const State& s) {
         // A layered paddle is logged as the piston displacing the same water: its wet layers' displaced
         // volume over the depth (its surface layer alone, wet only under crests, runs ahead of it).
         const PistonSpec& ps = b.piston->spec();
-        const bool layered = ps.theory == PistonSpec::Theory::Coupled && ps.coupling_mode == PistonSpec::CouplingMode::Profile;
-        value = layered ? b.displaced / ps.depth : b.disp;
+        value = ps.layered() ? b.displaced / ps.depth : b.disp;
         g.velocity.push_back(st.u);
         g.correction.push_back(st.correction);
         g.drift.push_back(st.drift);

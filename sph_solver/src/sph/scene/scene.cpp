@@ -746,8 +746,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
       travel = 2 * maker.stroke() + 2 * ps.depth;
     }
     if (w.motion.type != MotionSpec::Type::None) {
-      const bool rows = w.motion.type == MotionSpec::Type::Piston && w.motion.piston.theory == PistonSpec::Theory::Coupled &&
-                        w.motion.piston.coupling_mode == PistonSpec::CouplingMode::Profile;
+      const bool rows = w.motion.type == MotionSpec::Type::Piston && w.motion.piston.layered();
       const double n = rows ? std::max(1.0, std::round((w.region.max.z - w.region.min.z) / sc.dp)) : 1.0;
       if (bodies + n > 65535)
         fail_at(rows ? at + ".motion.coupling_mode" : "wall",

@@ -101,7 +101,7 @@ void State::steer_wavemakers(double dt) {
     const Body& body = bodies[b];
     if (!body.piston) continue;
     const PistonSpec& ps = body.piston->spec();
-    if (ps.theory != PistonSpec::Theory::Coupled || ps.coupling_mode != PistonSpec::CouplingMode::Profile) continue;
+    if (!ps.layered()) continue;
     const double surface = ps.depth + (std::isfinite(eta[body.gauge_body]) ? eta[body.gauge_body] : 0.0);
     const double dz = scene->dp;
     const double wet = std::clamp((surface - (ps.layer_z - 0.5 * dz)) / dz, 0.0, 1.0);
