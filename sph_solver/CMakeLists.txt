@@ -38,6 +38,7 @@ add_library(sph_core
   src/sph/physics/interaction.cpp
   src/sph/boundaries/geometry.cpp
   src/sph/boundaries/piston_wavemaker.cpp
+  src/sph/boundaries/wall_pressure_adami2012.cpp
   src/sph/coupling/coupling_inflow.cpp
   src/sph/scene/scene.cpp
   src/sph/io/hdf5_file.cpp
@@ -74,6 +75,7 @@ if(SPH_WITH_TESTS)
     tests/test_eos.cpp
     tests/test_cell_grid.cpp
     tests/test_interaction.cpp
+    tests/test_wall_pressure.cpp
     tests/test_scene.cpp
     tests/test_restart.cpp
     tests/test_gauges.cpp

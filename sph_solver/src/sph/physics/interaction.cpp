@@ -51,6 +51,7 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
   const real c0 = opt.eos.c0;
   const real dc = opt.delta * h * c0;
   const real w_dp = kernel.w(opt.dp / h);
+  const bool dbc = opt.boundary == BoundaryKind::Dbc;
 
   V visc{};
   if constexpr (std::is_same_v<V, ArtificialViscosityMonaghan1992>) visc = {opt.alpha, h, eta2};
@@ -99,7 +100,7 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
         const real xi = xs[i], zi = zs[i], vxi = vx[i], vzi = vz[i], rhoi = rho[i], pi2 = prho2[i], ci = cs[i];
         real ax = 0, az = 0, drho = 0, visc_max = 0, xsx = 0, xsz = 0;
         real gxx = 0, gxz = 0, gzx = 0, gzz = 0;  // velocity gradient du/dx, du/dz, dw/dx, dw/dz
-        if (!fluid[i]) {
+        if (!fluid[i] && dbc) {
           // Dynamic boundary particle: density from continuity with the fluid around it (on its side of a
           // two-sided wall); no force.
           const real nxi = snx[i], nzi = snz[i], offi = soff[i];
@@ -114,6 +115,10 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
             }
           }
           d.ax[i] = 0; d.az[i] = 0; d.drho[i] = drho;
+          continue;
+        }
+        if (!fluid[i]) {  // adami2012: the density was set from the fluid's before this pass
+          d.ax[i] = 0; d.az[i] = 0; d.drho[i] = 0;
           continue;
         }
         for (int r = 0; r < nr; ++r) {

@@ -14,6 +14,9 @@ namespace sph {
 
 enum class ViscosityKind { Artificial, Laminar, LaminarSps };
 enum class DiffusionKind { None, Molteni2009, Fourtakas2019, Antuono2010 };
+// How a boundary particle gets its density: its own continuity equation (the dynamic boundary of Crespo,
+// Gomez-Gesteira & Dalrymple 2007) or the fluid's pressure around it (Adami, Hu & Adams 2012).
+enum class BoundaryKind { Dbc, Adami2012 };
 
 inline constexpr const char* viscosity_names = "artificial, laminar, laminar_sps";
 inline constexpr const char* diffusion_names = "none, molteni2009, fourtakas2019, antuono2010";
@@ -22,6 +25,7 @@ struct PhysicsOptions {
   KernelKind kernel = KernelKind::Quadratic;
   ViscosityKind viscosity = ViscosityKind::Artificial;
   DiffusionKind diffusion = DiffusionKind::None;
+  BoundaryKind boundary = BoundaryKind::Dbc;
   real dp = 0, h = 0;
   TaitEOS eos;
   real gx = 0, gz = -9.81f;
@@ -50,6 +54,7 @@ struct PairScratch {
   std::vector<real> fluid;  // 1 for fluid, 0 for boundary particles
   std::vector<real> side_nx, side_nz, side_offset;  // a two-sided wall's halves (ParticleStore::side); (0, 0, 1) else
   std::vector<real> grad_rho_x, grad_rho_z, volume;  // renormalised density gradient, m/rho (antuono2010)
+  std::vector<real> wall_rho, wall_weight;  // a boundary particle's density from the fluid and its sum W (adami2012)
   // On several MPI ranks: copies a per-particle field of the owned edge columns into the neighbours' ghosts,
   // for what a first pass computes and the pair pass reads of a ghost (the density gradient).
   std::function<void(std::vector<real>&, std::vector<real>&)> share_with_ghosts;

@@ -423,6 +423,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
                  : diff == "antuono2010"   ? DiffusionKind::Antuono2010
                                            : DiffusionKind::None;
   po.delta = static_cast<real>(ph.number("delta", 0.1, "(-)", 0, 1));
+  po.boundary = ph.choice("boundary", "dbc", {"dbc", "adami2012"}) == "adami2012" ? BoundaryKind::Adami2012 : BoundaryKind::Dbc;
   po.xsph_eps = static_cast<real>(ph.number("xsph", 0.0, "(-)", 0, 1));
   sc.shepard_every = ph.integer("shepard_every", 0, 0, 1000000);
   const double rho0 = ph.number("rho0", 1000, "kg/m^3", 0, INFINITY, true);

@@ -593,6 +593,7 @@ void Simulation::write_summary(double wall_this_run) {
       {"kernel", kernel_name(scene_.physics.kernel)},
       {"viscosity", viscosity_name(scene_.physics.viscosity)},
       {"density_diffusion", diffusion_name(scene_.physics.diffusion)},
+      {"boundary", scene_.physics.boundary == BoundaryKind::Adami2012 ? "adami2012" : "dbc"},
       {"warnings", scene_.warnings},
       {"outputs", {{"gauges", gauges_.empty() ? "" : "gauges.h5"}, {"snapshots", snapshots_.count()},
                    {"xdmf", snapshots_.count() ? "particles.xdmf" : ""}}},

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "sph/boundaries/wall_pressure_adami2012.hpp"
 #include "sph/gauges/gauges.hpp"
 
 namespace sph {
@@ -35,6 +36,14 @@ void State::evaluate() {
   if (slabs) slabs->exchange(p, grid, lost);  // migration, cell sort and halo
   else grid.sort(p, lost);
   d.resize(p.size(), physics.xsph_eps > 0, physics.viscosity == ViscosityKind::LaminarSps);
+  if (physics.boundary == BoundaryKind::Adami2012) {
+    body_accel.assign(bodies.size(), Vec2{});
+    for (std::size_t b = 1; b < bodies.size(); ++b) {
+      const Point& dir = bodies[b].motion.direction;
+      body_accel[b] = {static_cast<real>(bodies[b].accel * dir.x), static_cast<real>(bodies[b].accel * dir.z)};
+    }
+    wall_pressure_adami2012(physics, grid, p, body_accel, scratch);
+  }
   if (slabs) {
     d.acc_begin = owned_begin();
     d.acc_end = owned_end();
@@ -59,6 +68,12 @@ void State::place_bodies(double time) {
     shift[b] = target - bodies[b].disp;
     bodies[b].disp = target;
     vel[b] = bodies[b].velocity(time);
+    Body& body = bodies[b];
+    if (!(time <= body.velocity_time)) {  // also the first placement (NaN)
+      body.accel = std::isfinite(body.velocity_time) ? (vel[b] - body.velocity_last) / (time - body.velocity_time) : 0;
+      body.velocity_last = vel[b];
+      body.velocity_time = time;
+    }
   }
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < p.size(); ++i) {

@@ -23,6 +23,9 @@ struct Body {
   double displaced = 0;                   // layered paddle (its gauge body): the water volume its wet layers
                                           // displace, per unit width (m^2), as of the last step
   double displaced_mean = 0;              // ... and its running mean
+  // Acceleration along motion.direction (m/s^2): the change of velocity between the last two placements
+  // (a wall pressure extrapolated from the fluid needs it); velocity_time: when velocity_last was taken.
+  double accel = 0, velocity_last = 0, velocity_time = NAN;
   std::string name;
   std::optional<PistonWavemaker> piston;  // set for a wave-maker: its motion is decided step by step
 
@@ -40,6 +43,7 @@ struct State {
   ForceFunction force = nullptr;
   std::vector<Body> bodies;          // index 0 unused: body numbers start at 1
   std::vector<LostParticle> lost;
+  std::vector<Vec2> body_accel;      // per body, for the wall pressure (adami2012)
   double t = 0;
   long step = 0;
   long evaluations = 0;
