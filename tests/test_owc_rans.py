@@ -115,6 +115,13 @@ def test_bad_case_values_are_named(change, match):
         check_case(foam_case_config(geometry(), H, T, **change))
 
 
+def test_a_wall_inside_the_free_surface_band_is_named():
+    low = dataclasses.replace(foam_case_config(geometry(), H, T, **TINY), wall_top=0.4)
+    with pytest.raises(ChamberCaseError, match=r"wall_top = 0\.4 m: the front wall .* must reach past the refined "
+                                               r"free-surface band \(z = 7\.6 to 10\.4 m\)"):
+        check_case(low)
+
+
 def test_bad_input_stops_before_any_work(tmp_path, monkeypatch):
     monkeypatch.setenv("OWC_CACHE_DIR", str(tmp_path / "cache"))
     with pytest.raises(ChamberCaseError, match=r"unknown option cells_per_h; valid: "):
@@ -148,6 +155,10 @@ def test_case_dictionaries(tmp_path):
     assert layout.initial_displacement == pytest.approx(-0.6)  # to whole 0.2 m band cells
     functions = read("system/controlDict")["functions"]
     assert functions["frontWallForce"]["patches"] == ["frontWall"] and functions["backWallForce"]["patches"] == ["backWall"]
+    assert functions["overtopping"]["regionType"] == "faceZone" and functions["overtopping"]["fields"] == ["alphaPhi0.water"]
+    crest = read("system/topoSetDict")["actions"][0]["box"]  # thin around the chamber side of the wall, above its top
+    assert crest[0][0] < case.x_front_inner < crest[1][0] and crest[1][0] - crest[0][0] < 1e-3
+    assert crest[0][2] == pytest.approx(case.z_wall_top)
     nz = len(layout.z_faces) - 1
     assert len(functions["gauges"]["probeLocations"]) == nz * len(case.gauges)
     waves = build_case(foam_case_config(geometry(), H, T), tmp_path / "waves")
@@ -179,6 +190,25 @@ def test_wave_run_oscillates_the_chamber_at_the_wave_period(waves):
     spectrum = np.abs(np.fft.rfft(samples - samples.mean()))
     assert np.argmax(spectrum) == round((window[1] - window[0]) / T)
     assert (waves.run_dir / "series.h5").is_file() and waves.cells > 1000
+
+
+@pytest.mark.slow
+def test_overtopping_is_counted_over_a_low_wall_only(waves):
+    # The standard wall (6 m above still water) sees none of the 2 m wave.
+    assert np.all(np.isfinite(waves.overtopping)) and np.max(np.abs(waves.overtopping)) < 1e-6
+    # A wall 1 m above still water: each crest goes over it, into the chamber (+x).
+    low = run_owc_rans(foam_case_config(chamber_geometry(T, flume_wavelengths=1.25, wall_top=1.0), H, T, end_periods=5,
+                                        ramp_periods=1, **TINY), progress=False)
+    assert abs(low.overtopping[0]) < 1e-9
+    window = (low.t >= 2 * T) & (low.t <= 5 * T)
+    gained = np.diff(low.overtopping[window])
+    total = low.overtopping[window][-1] - low.overtopping[window][0]
+    assert total > 0.1  # m^3/m over three periods
+    assert gained.min() > -0.05 * total  # water back over the wall is the exception
+    # ... in one pulse a period: the flux rises and falls once per T
+    flux = np.gradient(low.overtopping[window], low.t[window])
+    spectrum = np.abs(np.fft.rfft(flux[:-1] - flux[:-1].mean()))
+    assert np.argmax(spectrum) == 3
 
 
 @pytest.mark.slow

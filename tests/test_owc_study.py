@@ -53,10 +53,10 @@ def test_tiny_chamber_runs_both_models_and_reports(tiny_case, tmp_path):
         assert 0.9 * min(kp) <= r["K"] <= 1.1 * max(kp), r
         # the incident wave the far field delivers at the wall is the one asked for (coarse mesh: 15 %)
         assert abs(r["H_incident_far_field"] / TINY.height - 1) < 0.15, r
-    # the SPH counts the water over the front wall: none at H = 2 m under a crest 6 m above still water
+    # both models count the water over the front wall: none at H = 2 m under a crest 6 m above still water
     sph_row, rans_row = rows
     assert sph_row["overtopping_total_m3_per_m"] == 0.0 and sph_row["overtopping_m3_per_m"] == 0.0, sph_row
-    assert "overtopping_m3_per_m" not in rans_row
+    assert abs(rans_row["overtopping_total_m3_per_m"]) < 1e-6 and abs(rans_row["overtopping_m3_per_m"]) < 1e-6, rans_row
     study = Study("resonance", "tiny", (TINY,), (("sph", "rans"),))
     page = report(study, tmp_path, rows)
     assert page.is_file() and (tmp_path / "report.md").is_file()

@@ -9,7 +9,7 @@ import pytest
 
 from workflows import stress
 
-QUICK_SUBSET = ("still_water", "dam_break_wall", "cfl_0.4", "cfl_1")
+QUICK_SUBSET = ("still_water", "still_water_adami2012", "dam_break_wall", "cfl_0.4", "cfl_1")
 
 
 @pytest.fixture(scope="module")
@@ -33,10 +33,11 @@ def test_dam_break_against_the_wall_is_stable(quick):
     assert -0.35 < r["energy_change"] < -0.1
 
 
-def test_still_water_stays_at_rest(quick):
+@pytest.mark.parametrize("name", ["still_water", "still_water_adami2012"])
+def test_still_water_stays_at_rest(quick, name):
     # With the wave scenes' former physics (quadratic kernel at h = 1.3 dp, no density diffusion) this
     # failed: kinetic energy 1.2e-3 of the potential energy after 20 s (limit 1e-4), 319 kJ/m after 60 s.
-    r = quick[0]["still_water"]
+    r = quick[0][name]
     assert r["completed"] and r["mass_error"] < 1e-12 and r["particles_lost"] == 0
     assert r["verdict"] == "pass", r["failures"]
 

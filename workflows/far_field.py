@@ -205,10 +205,13 @@ def _utility(foam: OpenFOAM, env: dict[str, str], args: list[str], case: Path) -
 
 
 def run_interfoam(foam: OpenFOAM, case: Path, end_time: float, ranks: int, progress: bool) -> float:
-    """blockMesh, setFields, decomposePar when ranks > 1, then interFoam to end_time, in a built case;
-    returns the solver's wall seconds. A failing utility or a diverging solver raises FarFieldError."""
+    """blockMesh, topoSet when the case has a topoSetDict, setFields, decomposePar when ranks > 1, then
+    interFoam to end_time, in a built case; returns the solver's wall seconds. A failing utility or a diverging
+    solver raises FarFieldError."""
     env = dict(foam.env, PWD=str(case))  # OpenFOAM warns on every message when PWD is not the case
     _utility(foam, env, ["blockMesh"], case)
+    if (case / "system" / "topoSetDict").is_file():
+        _utility(foam, env, ["topoSet"], case)
     _utility(foam, env, ["setFields"], case)
     if ranks > 1:
         _utility(foam, env, ["decomposePar", "-force"], case)

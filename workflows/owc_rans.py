@@ -16,18 +16,19 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import curve_fit
 
 from coupling.foam_output import read_gauges
-from foam_cases.owc_chamber import (FORCE_PATCHES, ChamberCase, ChamberLayout, build_case, check_case, read_forces,
-                                    template_files)
+from foam_cases.owc_chamber import (FORCE_PATCHES, OVERTOPPING_FUNCTION, ChamberCase, ChamberLayout, build_case,
+                                    check_case, read_forces, read_surface_value, template_files)
 
 from .far_field import FarFieldError, cache_root, run_interfoam
 from .toolchain import OpenFOAM, find_openfoam
 
 __all__ = ["FreeDecayFit", "OWCRansError", "OWCRansSeries", "case_hash", "fit_free_decay", "read_series", "run_owc_rans"]
 
-RUN_FORMAT = 1  # bump when the run folder's layout changes, so old cache entries are not reused
+RUN_FORMAT = 2  # bump when the run folder's layout changes, so old cache entries are not reused
 SERIES_FILE = "series.h5"
 REFLECTION_GAUGES = ("eta_r1", "eta_r2", "eta_r3")
 
@@ -47,6 +48,7 @@ class OWCRansSeries:
     x_reflection: np.ndarray        # (3,) their x as sampled (cell centres)
     force_front: np.ndarray
     force_back: np.ndarray
+    overtopping: np.ndarray         # water volume gone over the front wall's top into the chamber since t = 0 (m^3/m)
     gauges: dict[str, np.ndarray]   # every gauge by name, the standard ones included
     gauge_x: dict[str, float]
     initial_displacement: float     # the chamber level setFields started from (free decay), m
@@ -74,6 +76,9 @@ def _read_case(case_dir: Path, layout: ChamberLayout) -> dict[str, np.ndarray]:
         tf, force = read_forces(case_dir, function)
         # adjustableRunTime puts a time step on every sample time, so this picks values, not interpolates
         arrays[f"force/{wall}"] = np.interp(t, tf, force[:, 0]) / layout.thickness
+    # the flux over the wall's top, every solver step: integrated over the steps, then read on the gauges' times
+    tq, flux = read_surface_value(case_dir, OVERTOPPING_FUNCTION)
+    arrays["overtopping"] = np.interp(t, tq, cumulative_trapezoid(flux, tq, initial=0.0), left=0.0) / layout.thickness
     return arrays
 
 
@@ -86,6 +91,7 @@ def _write_series(path: Path, arrays: dict[str, np.ndarray], layout: ChamberLayo
             f[f"eta/{name}"].attrs.update(units="m", x=layout.gauges[name], kind="elevation")
         for wall in FORCE_PATCHES:
             f[f"force/{wall}"].attrs.update(units="N/m", component="x", kind="force")
+        f["overtopping"].attrs.update(units="m^3/m", kind="overtopping", wall="front_wall")
         f.attrs.update(initial_displacement=layout.initial_displacement, cells=run["cells"],
                        wall_time_s=run["wall_time_s"], openfoam_version=run["openfoam_version"])
 
@@ -127,7 +133,8 @@ def read_series(run_dir: Path) -> OWCRansSeries:
             t=f["t"][()], eta_in=gauges["eta_in"], eta_out=gauges["eta_out"],
             eta_reflection=np.stack([gauges[n] for n in REFLECTION_GAUGES]),
             x_reflection=np.array([gauge_x[n] for n in REFLECTION_GAUGES]),
-            force_front=f["force/front_wall"][()], force_back=f["force/back_wall"][()], gauges=gauges, gauge_x=gauge_x,
+            force_front=f["force/front_wall"][()], force_back=f["force/back_wall"][()],
+            overtopping=f["overtopping"][()], gauges=gauges, gauge_x=gauge_x,
             initial_displacement=float(f.attrs["initial_displacement"]), cells=int(f.attrs["cells"]),
             wall_time_s=float(f.attrs["wall_time_s"]), run_dir=run_dir)
 

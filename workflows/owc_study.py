@@ -102,7 +102,7 @@ class ModelSeries:
     x_reflection: list[float]
     force_front: np.ndarray
     force_back: np.ndarray
-    overtopping: np.ndarray | None = None  # volume over the front wall's top since t = 0 (m^3/m); SPH only
+    overtopping: np.ndarray | None = None  # volume over the front wall's top since t = 0 (m^3/m); None: no gauge
 
 
 def _sph_series(gauges_h5: Path, g: ChamberGeometry) -> ModelSeries:
@@ -216,7 +216,8 @@ def run_case(spec: ChamberSpec, out_dir: Path, progress: bool = True, threads: i
                                 numerics=replace(DEFAULT_NUMERICS, time_scheme=spec.rans_time_scheme))
         r = run_owc_rans(case, progress=progress)
         s = ModelSeries(t=r.t, eta_in=r.eta_in, eta_out=r.eta_out, eta_reflection=list(r.eta_reflection),
-                        x_reflection=list(r.x_reflection), force_front=r.force_front, force_back=r.force_back)
+                        x_reflection=list(r.x_reflection), force_front=r.force_front, force_back=r.force_back,
+                        overtopping=r.overtopping)
         rows.append({"model": "rans", **base, "cells": r.cells, "mesh_level": spec.rans_mesh_level,
                      "time_scheme": spec.rans_time_scheme,
                      "cells_per_height": spec.rans_cells_per_height, "status": "ok", "wall_time_s": r.wall_time_s,

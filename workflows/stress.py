@@ -100,6 +100,9 @@ def stress_cases() -> list[StressCase]:
     # energy at 20 s, 1.9e-6 at 60 s).
     cases.append(StressCase("still_water", "still water", "still_water.toml", (), quick=("time.end=60",),
                             energy_defined=True, limits=at_rest, note="1,000 s at rest, the wave scenes' physics"))
+    cases.append(StressCase("still_water_adami2012", "still water", "still_water.toml", ("physics.boundary=adami2012",),
+                            quick=("time.end=60",), energy_defined=True, limits=at_rest,
+                            note="the walls' pressure from the fluid's (Adami et al. 2012), as the coupled flume's"))
     cases.append(StressCase("still_water_jitter", "still water", "still_water.toml", ("fluid[0].jitter=0.1",),
                             quick=("time.end=20",), energy_defined=True,
                             limits=Limits(max_particles_lost=0, max_energy_gain=0.001, max_final_kinetic=1e-3),

@@ -23,6 +23,7 @@ SHARED_FILES = ("constant/g", "constant/transportProperties", "constant/turbulen
                 "system/fvSchemes", "system/fvSolution", "system/decomposeParDict")
 LAYOUT_FILE = "sampling.json"
 FORCE_PATCHES = {"front_wall": "frontWallForce", "back_wall": "backWallForce"}  # wall -> function object
+OVERTOPPING_FUNCTION = "overtopping"  # surfaceFieldValue: the water flux over the front wall's top (topoSetDict's zone)
 
 # a hex's faces with outward normals, in blockMesh's local vertex numbering
 _FACE = {"x-": (0, 4, 7, 3), "x+": (1, 2, 6, 5), "z-": (0, 3, 2, 1), "z+": (4, 5, 6, 7),
@@ -122,6 +123,16 @@ def _write_water(case: Path, cfg: ChamberCase, mesh: ChamberMesh, displacement: 
     d.writeFile()
 
 
+def _write_crest(case: Path, mesh: ChamberMesh) -> None:
+    """The overtopping zone's box: the chamber column's seaward faces above the wall row (a block interface)."""
+    d = _edit(case / "system" / "topoSetDict")
+    x = mesh.columns[2].origin
+    z_top = mesh.rows[2].origin
+    eps = 1e-3 * mesh.thickness
+    d["actions"][0]["box"] = _box((x - eps, -1.0, z_top), (x + eps, mesh.thickness + 1.0, mesh.z.length + 1.0))
+    d.writeFile()
+
+
 def _write_inlet(case: Path, cfg: ChamberCase) -> None:
     d = _edit(case / "constant" / "waveProperties")
     inlet = d["inlet"]
@@ -159,7 +170,7 @@ def _write_control(case: Path, cfg: ChamberCase, layout: ChamberLayout, mesh: Ch
     d["maxAlphaCo"] = cfg.numerics.max_co
     d["maxDeltaT"] = cfg.interval
     functions = d["functions"]
-    for name in ("gauges", *FORCE_PATCHES.values()):
+    for name in ("gauges", *FORCE_PATCHES.values()):  # the overtopping flux is written every step
         functions[name]["writeInterval"] = cfg.interval
     centres = mesh.z.centres().tolist()
     functions["gauges"]["probeLocations"] = [[x, layout.y, z] for x in layout.gauges.values() for z in centres]
@@ -181,6 +192,7 @@ def build_case(cfg: ChamberCase, case_dir: Path) -> ChamberLayout:
         cells=mesh.cells)
     _write_mesh(case_dir, mesh)
     _write_water(case_dir, cfg, mesh, layout.initial_displacement)
+    _write_crest(case_dir, mesh)
     _write_inlet(case_dir, cfg)
     _write_numerics(case_dir, cfg)  # it reads only cfg.numerics, which the chamber shares with the flume
     if cfg.numerics.turbulence != "laminar":

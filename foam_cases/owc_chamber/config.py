@@ -188,6 +188,13 @@ def check_case(cfg: ChamberCase) -> None:
     problem = cfg.gauge_problem(cfg.gauges)
     if problem:
         raise ChamberCaseError(problem)
+    wall_row = cfg.mesh().rows[1]
+    below_lip, band, above_band = wall_row.sections
+    if below_lip.length <= 0 or above_band.length <= 0:
+        lo = wall_row.origin + below_lip.length
+        raise ChamberCaseError(f"draft = {cfg.draft} m, wall_top = {cfg.wall_top} m: the front wall (z = {cfg.z_lip:g} to "
+                               f"{cfg.z_wall_top:g} m) must reach past the refined free-surface band (z = {lo:.3g} to "
+                               f"{lo + band.length:.3g} m) at both ends; raise the one that does not, or refine cells_per_height")
     if cfg.free_decay is None:
         if cfg.height / cfg.depth > 0.78:
             raise ChamberCaseError(f"height = {cfg.height} m breaks in depth {cfg.depth} m (H/h > 0.78)")

@@ -216,11 +216,12 @@ WallEvaluation evaluate_thin_wall(const std::vector<std::string>& overrides) {
 }
 
 // Largest |drho| over the wall particles of the left half (the middle column, on the mid-plane, is the left
-// half's) and of the right half.
+// half's) and of the right half, away from the wall's ends (within 2h = 0.17 m of them the end halves act on
+// the water on both sides).
 std::pair<double, double> wall_half_drho(const WallEvaluation& e) {
   double left = 0, right = 0;
   for (std::size_t i = 0; i < e.p.size(); ++i) {
-    if (e.p.kind[i] == Kind::Fluid) continue;
+    if (e.p.kind[i] == Kind::Fluid || e.p.z[i] < -0.15 + 0.17 || e.p.z[i] > 1.2 - 0.17) continue;
     double& half = e.p.x[i] < 0.58 ? left : right;
     half = std::max(half, std::abs(double(e.d.drho[i])));
   }
@@ -254,6 +255,32 @@ TEST(TwoSidedWall, EachHalfActsOnlyOnItsOwnSide) {
     ++compared;
   }
   EXPECT_EQ(compared, 200);
+}
+
+TEST(TwoSidedWall, EndHalvesActOnTheWaterOnBothSides) {
+  // A curtain wall's lip: the particles within 2h of the bottom face belong to its half (normal -z) and see
+  // the water under the lip whichever side of the mid-plane it is on; the rest split at the mid-plane in x.
+  const Scene s = parse_scene(kThinWall, "thin.toml", {"wall[0].two_sided=true", "wall[0].min=[0.5, 0.4]"});
+  const ParticleStore p = build_particles(s).particles;
+  const double reach = 2 * s.physics.h;
+  int ends = 0, sides = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.kind[i] == Kind::Fluid) continue;
+    if (p.z[i] - 0.4 < reach) {
+      EXPECT_EQ(p.side[i], kSideMinusZ) << p.x[i] << ", " << p.z[i];
+      real nx, nz, off;
+      side_plane(p.side[i], p.side_offset[i], nx, nz, off);
+      for (double x : {0.52, 0.63})  // under the lip, left and right of the mid-plane
+        EXPECT_TRUE(side_sees(nx, nz, off, static_cast<real>(x - p.x[i]), static_cast<real>(0.35 - p.z[i])));
+      ++ends;
+    } else if (p.z[i] < 1.2 - reach) {
+      // the middle column, on the mid-plane, is the left half's
+      EXPECT_EQ(p.side[i], p.x[i] < 0.58 ? kSideMinusX : kSidePlusX) << p.x[i] << ", " << p.z[i];
+      ++sides;
+    }
+  }
+  EXPECT_EQ(ends, 3 * 3);  // three rows within 0.17 m of the lip, three particles across
+  EXPECT_EQ(sides, 3 * 10);
 }
 
 TEST(TwoSidedWall, NeedsABox) {

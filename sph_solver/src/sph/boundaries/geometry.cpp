@@ -105,11 +105,19 @@ int paddle_row(const WallSpec& w, double z, double dp) {
   return static_cast<int>(std::clamp(std::floor((z - w.region.min.z) / dp), 0.0, wall_bodies(w, dp) - 1.0));
 }
 
-// The half of a two-sided box wall a point is in (that of its nearest face) and its distance to the
-// mid-plane parallel to that face.
-std::pair<std::uint16_t, double> wall_side(const Region& r, const Point& q) {
+// The half of a two-sided box wall a point is in, and its distance to the mid-plane parallel to that half's
+// face. A wall is split across its thin direction: a point takes the nearer of the two long faces (which
+// carry the water on either side), except within `reach` (the kernel's 2h) of an end face, where it takes
+// that end's half, which acts on the water beyond the end on both sides of the wall. Without that, the water
+// under a curtain wall's lip met only the half of the wall on its own side of the mid-plane: a wall pressure
+// taken from the fluid (adami2012) then held it up too weakly, and it rose into the wall along the
+// mid-plane (the chamber at dp = 0.25 m: 9 particles inside the front wall after 1 s, 21 after 5 s).
+std::pair<std::uint16_t, double> wall_side(const Region& r, const Point& q, double reach) {
   const double d[4] = {q.x - r.min.x, r.max.x - q.x, q.z - r.min.z, r.max.z - q.z};
-  const auto k = std::min_element(d, d + 4) - d;
+  const bool thin_in_x = r.max.x - r.min.x <= r.max.z - r.min.z;
+  const int side = thin_in_x ? 0 : 2, end = thin_in_x ? 2 : 0;  // first of each pair of faces in d
+  const int nearest_end = d[end] <= d[end + 1] ? end : end + 1;
+  const int k = d[nearest_end] < reach ? nearest_end : d[side] <= d[side + 1] ? side : side + 1;
   const double half = k < 2 ? 0.5 * (r.max.x - r.min.x) : 0.5 * (r.max.z - r.min.z);
   return {static_cast<std::uint16_t>(kSideMinusX + k), std::max(0.0, half - d[k])};
 }
@@ -142,7 +150,8 @@ BuiltParticles build_particles(const Scene& sc) {
       wall_body.push_back(!moving ? 0 : bodies == 1 ? first : static_cast<std::uint16_t>(first + paddle_row(w, q.z, dp)));
       wall_kind.push_back(moving ? Kind::Moving : Kind::Wall);
       wall_index.push_back(static_cast<std::uint16_t>(wi + 1));
-      wall_sides.push_back(w.two_sided ? wall_side(w.region, q) : std::pair<std::uint16_t, double>{kAllSides, 0.0});
+      wall_sides.push_back(w.two_sided ? wall_side(w.region, q, 2 * sc.physics.h)
+                                       : std::pair<std::uint16_t, double>{kAllSides, 0.0});
     }
   }
   // Fluid lattice points closer than 0.75 dp to a wall particle are inside the wall and dropped.
