@@ -100,11 +100,11 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
         const real xi = xs[i], zi = zs[i], vxi = vx[i], vzi = vz[i], rhoi = rho[i], pi2 = prho2[i], ci = cs[i];
         real ax = 0, az = 0, drho = 0, visc_max = 0, xsx = 0, xsz = 0;
         real gxx = 0, gxz = 0, gzx = 0, gzz = 0;  // velocity gradient du/dx, du/dz, dw/dx, dw/dz
-        if (!fluid[i] && dbc) {
-          // Dynamic boundary particle: density from continuity with the fluid around it (on its side of a
-          // two-sided wall); no force.
+        if (!fluid[i]) {
+          // Boundary particle, no force. Dynamic boundary: density from continuity with the fluid around it (on
+          // its side of a two-sided wall); adami2012: none, its density was set from the fluid's before this pass.
           const real nxi = snx[i], nzi = snz[i], offi = soff[i];
-          for (int r = 0; r < nr; ++r) {
+          for (int r = 0; dbc && r < nr; ++r) {
 #pragma omp simd reduction(+ : drho)
             for (std::size_t j = nb[r].begin; j < nb[r].end; ++j) {
               const real rx = xi - xs[j], rz = zi - zs[j];
@@ -115,10 +115,6 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
             }
           }
           d.ax[i] = 0; d.az[i] = 0; d.drho[i] = drho;
-          continue;
-        }
-        if (!fluid[i]) {  // adami2012: the density was set from the fluid's before this pass
-          d.ax[i] = 0; d.az[i] = 0; d.drho[i] = 0;
           continue;
         }
         for (int r = 0; r < nr; ++r) {
