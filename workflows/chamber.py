@@ -36,9 +36,9 @@ OUTSIDE_GAUGE_DISTANCE = 1.0            # m seaward of the front wall (DESIGN.md
 # The SPH physics of the wave scenes (scenes/wave_flume.toml and the README's piston-flume paragraph): Wendland C2
 # at h = 1.7 dp with Antuono's delta-SPH keeps the mean level and the wave height, where the quadratic kernel at
 # h = 1.3 dp without density diffusion gained energy and raised the level. The walls keep the dynamic boundary:
-# with the pressure from the fluid (adami2012) the make-run chamber came closer to the RANS in K (1.210 against
-# 1.097, where the dynamic boundary gives 1.450) but the tiny free decay's natural period moved away from it
-# (SPH/RANS 0.929, against 1.000) (README, chamber).
+# with the pressure from the fluid (adami2012) K comes closer to the RANS's (study resolution, T = 7 s: 1.186 against
+# 0.977, dbc 1.341), but at dp = 0.33 m it lets fluid into the 1 m front wall (three particles across, so the
+# chamber's half is one column thick) and the tiny chamber goes unstable (README, chamber).
 H_FACTOR = 1.7
 SPH_PHYSICS = {"kernel": "wendland_c2", "viscosity": "laminar_sps", "density_diffusion": "antuono2010", "delta": 0.1,
                "c0_coef": 10}

@@ -29,7 +29,7 @@ __all__ = ["STUDIES", "Study", "run_study", "slurm_script", "study_cases"]
 
 # Study resolution: H/dp = 10 for the SPH (as the paper's finest), 10 cells per H for the RANS.
 FULL = ChamberSpec(dp=0.2, rans_cells_per_height=10.0, far_field_dp=0.1, analysis_periods=4.0)
-# Quick: minutes per case on 2 cores; the physics is coarse (H/dp = 4 in the SPH, 5 cells per H).
+# Quick: minutes per case on 2 cores; the physics is coarse (H/dp = 8 in the SPH, 5 cells per H).
 QUICK = ChamberSpec(dp=0.25, rans_cells_per_height=5.0, far_field_dp=0.2, analysis_periods=3.0)
 
 
