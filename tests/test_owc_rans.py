@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile
 
-from foam_cases.owc_chamber import LEVEL_RATIO, ChamberCaseError, build_case, check_case
+from coupling.foam_output import FoamOutputError
+from foam_cases.owc_chamber import LEVEL_RATIO, ChamberCaseError, build_case, check_case, read_forces, read_surface_value
 from foam_cases.wave_flume import Numerics, wavelength
 from workflows.analysis import G, fit_harmonics
 from workflows.chamber import (STANDALONE_SCENE, ChamberGeometry, GeometryError, chamber_geometry, foam_case_config,
@@ -251,3 +252,24 @@ def test_free_decay_gives_the_natural_period(cache):
     # longer than the estimate (outer added mass), by less than 40 %; measured 7.8 s at 5 and 10 cells per H
     assert 1.0 < fit.natural_period / estimate < 1.4
     assert 0.05 < fit.damping_ratio < 0.6   # radiation damping into the absorbing sea
+
+
+def test_function_object_files_drop_a_short_last_row_and_a_restart_keeps_the_later_time(tmp_path):
+    # the rows interFoam writes (forces: the pressure vector first; surfaceFieldValue: one value), a run killed
+    # mid-row, and a restart at t = 0.2 s repeating that time
+    force = tmp_path / "postProcessing" / "frontWallForce"
+    flux = tmp_path / "postProcessing" / "overtopping"
+    for folder, lines in ((force / "0", ["# Time total pressure viscous", "0.1 ((1 2 3) (1 0 0) (0 0 0))",
+                                         "0.2 ((4 5 6) (4 0 0) (0 0 0))", "0.3 ((7 8"]),
+                          (force / "0.2", ["0.2 ((9 9 9) (9 0 0) (0 0 0))", "0.3 ((1 1 1) (1 0 0) (0 0 0))"]),
+                          (flux / "0", ["# Time sum(alphaPhi0.water)", "0.1 0.5", "0.2 0.25", "0.3"])):
+        folder.mkdir(parents=True)
+        name = "surfaceFieldValue.dat" if "overtopping" in str(folder) else "force.dat"
+        (folder / name).write_text("\n".join(lines) + "\n")
+    t, f = read_forces(tmp_path, "frontWallForce")
+    assert t.tolist() == [0.1, 0.2, 0.3] and f[:, 0].tolist() == [1.0, 9.0, 1.0]
+    t, q = read_surface_value(tmp_path, "overtopping")
+    assert t.tolist() == [0.1, 0.2] and q.tolist() == [0.5, 0.25]
+    (flux / "0" / "surfaceFieldValue.dat").write_text("# Time sum(alphaPhi0.water)\n")
+    with pytest.raises(FoamOutputError, match="no surfaceFieldValue samples"):
+        read_surface_value(tmp_path, "overtopping")

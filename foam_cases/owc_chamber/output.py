@@ -9,34 +9,30 @@ import numpy as np
 from coupling.foam_output import FoamOutputError
 
 
-def read_force_file(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    """Times (n,) and total force (n, 3) in N: the first vector after the time on each row."""
+def _read_rows(path: Path, columns: int, what: str) -> np.ndarray:
+    """The first `columns` numbers of each data row (vector brackets dropped), as (n, columns)."""
     rows = []
     with open(path) as f:
         for line in f:
-            if line.startswith("#") or not line.strip():
+            if line.startswith("#"):
                 continue
             values = line.replace("(", " ").replace(")", " ").split()
-            if len(values) >= 4:  # a run killed while writing leaves a short last line
-                rows.append([float(v) for v in values[:4]])
+            if len(values) >= columns:  # a run killed while writing leaves a short last line
+                rows.append([float(v) for v in values[:columns]])
     if not rows:
-        raise FoamOutputError(f"{path}: no force samples")
-    data = np.asarray(rows)
+        raise FoamOutputError(f"{path}: no {what} samples")
+    return np.asarray(rows)
+
+
+def read_force_file(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Times (n,) and total force (n, 3) in N: the first vector after the time on each row."""
+    data = _read_rows(path, 4, "force")
     return data[:, 0], data[:, 1:4]
 
 
 def read_value_file(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """Times (n,) and the one value after the time on each row of a surfaceFieldValue file."""
-    rows = []
-    with open(path) as f:
-        for line in f:
-            values = line.split()
-            if line.startswith("#") or len(values) < 2:  # a run killed while writing leaves a short last line
-                continue
-            rows.append([float(values[0]), float(values[1])])
-    if not rows:
-        raise FoamOutputError(f"{path}: no samples")
-    data = np.asarray(rows)
+    data = _read_rows(path, 2, "surfaceFieldValue")
     return data[:, 0], data[:, 1]
 
 
