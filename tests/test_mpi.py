@@ -168,6 +168,69 @@ def test_wave_flume_on_two_ranks_matches_one_rank(tmp_path: Path, diffusion: str
     assert np.abs(paddle1["value"]).max() > 0.1
 
 
+# A tank with a submerged two-sided shelf three particles thick across its middle (the slab cut falls on it)
+# and the water 0.4 m higher on the left, which breaks over the shelf. With adami2012 every particle of the
+# shelf acts on each side with that side's pressure; its owner computes both and sends them to the
+# neighbour's ghosts, whose own neighbourhood is cut at the halo's rim. Measured against 1 rank: 1.5e-6 m,
+# 1.2e-4 m/s; with no wall pressure sent to the ghosts 2.8e-5 m (fails). Not sending the second value alone
+# stays within the tolerances (2.6e-6 m, 1.8e-4 m/s): eq. 27 is normalised, so a ghost's value from the part
+# of its neighbourhood it has is close to its owner's.
+SHELF_TANK = """
+[domain]
+min = [-0.2, -0.2]
+max = [2.2, 1.5]
+[resolution]
+dp = 0.02
+h_factor = 1.7
+[physics]
+kernel = "wendland_c2"
+viscosity = "artificial"
+density_diffusion = "antuono2010"
+boundary = "adami2012"
+c0_coef = 10
+expected_speed = 2.8  # sqrt(2 g 0.4 m): the head difference
+[time]
+end = 0.2
+[output]
+snapshot_interval = 0
+[[fluid]]
+min = [0.0, 0.0]
+max = [1.0, 1.0]
+[[fluid]]
+min = [1.0, 0.0]
+max = [2.0, 0.6]
+[[wall]]
+name = "tank"
+shape = "tank"
+min = [0.0, 0.0]
+max = [2.0, 1.4]
+[[wall]]
+name = "shelf"
+min = [0.5, 0.47]
+max = [1.5, 0.53]
+two_sided = true
+"""
+
+
+def test_two_sided_wall_on_two_ranks_matches_one_rank(tmp_path: Path) -> None:
+    scene = tmp_path / "shelf_tank.toml"
+    scene.write_text(SHELF_TANK)
+    one, two = tmp_path / "one", tmp_path / "two"
+    run_sph(scene, one, threads=1, ranks=1)
+    run_sph(scene, two, threads=1, ranks=2)
+    s1, s2 = summary(one), summary(two)
+    assert s2["ranks"] == 2 and s2["status"] == "ok" and s2["steps"] == s1["steps"]
+    x_cut = -0.2 + s2["mpi"]["slab_cuts"][1] * 2 * 1.7 * 0.02  # a cell column's edge (cells 2h wide)
+    assert 0.6 < x_cut < 1.4, x_cut
+    p1, p2 = final_particles(one), final_particles(two)
+    np.testing.assert_array_equal(p2["id"], p1["id"])
+    for k, tol in (("x", 1e-5), ("z", 1e-5), ("vx", 1e-3), ("vz", 1e-3), ("rho", 0.05)):  # m, m/s, kg/m^3
+        assert np.abs(p2[k] - p1[k]).max() < tol, (k, np.abs(p2[k] - p1[k]).max())
+    # the water runs over the shelf at the cut (so the comparison is not of still water)
+    over = (np.abs(p1["x"] - x_cut) < 0.1) & (p1["z"] > 0.55) & (p1["z"] < 0.9)
+    assert over.any() and p1["vx"][over].mean() > 0.02, p1["vx"][over].mean()
+
+
 def test_stability_stop_is_the_same_on_every_rank(tmp_path: Path) -> None:
     args = ["run", str(SCENES / "dam_break.toml"), "--set", "resolution.dp=0.04",
             "--set", "physics.density_band=[999.5, 1030.0]"]

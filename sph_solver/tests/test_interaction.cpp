@@ -1,14 +1,17 @@
 // Pair terms: momentum conservation (antisymmetric pair forces) for every physics combination,
 // volume-weighted conservation of the delta-SPH terms, the hydrostatic neutrality of Fourtakas et al. and
 // the neutrality of Antuono et al.'s term on any linear density field, with the kernel cut or not; a
-// two-sided wall's halves acting only on their own side's fluid.
+// two-sided wall's halves acting only on their own side's fluid (dbc), and its particles acting on each side
+// with that side's pressure (adami2012).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <map>
 #include <random>
 
 #include "sph/boundaries/geometry.hpp"
+#include "sph/boundaries/wall_pressure_adami2012.hpp"
 #include "sph/physics/interaction.hpp"
 #include "sph/scene/scene.hpp"
 
@@ -201,15 +204,22 @@ struct WallEvaluation {
   Derivatives d;
 };
 
-WallEvaluation evaluate_thin_wall(const std::vector<std::string>& overrides) {
+// The pair pass (after adami2012's wall pressure) on the thin-wall scene; fluid_density, if given, sets each
+// fluid particle's density from its position in place of the scene's hydrostatic start.
+WallEvaluation evaluate_thin_wall(const std::vector<std::string>& overrides,
+                                  const std::function<real(double x, double z)>& fluid_density = {}) {
   const Scene s = parse_scene(kThinWall, "thin.toml", overrides);
   WallEvaluation e{build_particles(s).particles, {}};
-  for (std::size_t i = 0; i < e.p.size(); ++i)
-    if (e.p.kind[i] == Kind::Fluid && e.p.x[i] > 0.6) e.p.vx[i] = -1;  // the right water runs at the wall
+  for (std::size_t i = 0; i < e.p.size(); ++i) {
+    if (e.p.kind[i] != Kind::Fluid) continue;
+    if (e.p.x[i] > 0.6) e.p.vx[i] = -1;  // the right water runs at the wall
+    if (fluid_density) e.p.rho[i] = fluid_density(e.p.x[i], e.p.z[i]);
+  }
   CellGrid grid(-0.3, -0.3, 1.5, 1.5, 2 * s.physics.h);
   std::vector<LostParticle> lost;
   grid.sort(e.p, lost);
   PairScratch scratch;
+  if (s.physics.boundary == BoundaryKind::Adami2012) wall_pressure_adami2012(s.physics, grid, e.p, {Vec2{}}, scratch);
   e.d.resize(e.p.size(), false, s.physics.viscosity == ViscosityKind::LaminarSps);
   select_force_function(s.physics)(s.physics, grid, e.p, scratch, e.d);
   return e;
@@ -281,6 +291,65 @@ TEST(TwoSidedWall, EndHalvesActOnTheWaterOnBothSides) {
   }
   EXPECT_EQ(ends, 3 * 3);  // three rows within 0.17 m of the lip, three particles across
   EXPECT_EQ(sides, 3 * 10);
+}
+
+// adami2012: every particle of the two-sided wall acts on the water on each side with the pressure of that
+// side's water, so each side's water gets what a plain wall gives it with the other side's water taken away.
+// The right water stands lower (0.6 m against 1 m) and runs at the wall.
+TEST(TwoSidedWall, Adami2012ActsOnEachSideAsAPlainWallWithThatSideAlone) {
+  const std::vector<std::string> base = {"physics.boundary=\"adami2012\"", "fluid[1].max=[1.15, 0.6]"};
+  const auto with = [&](std::vector<std::string> more) {
+    more.insert(more.begin(), base.begin(), base.end());
+    return more;
+  };
+  const TaitEOS eos = parse_scene(kThinWall, "thin.toml", base).physics.eos;
+  // hydrostatic below each water's own top (the scene's start takes the higher top near the wall)
+  const auto density = [&](double x, double z) {
+    const double top = x < 0.5 ? 1.0 : 0.6;
+    return eos.density(static_cast<real>(eos.rho0 * 9.81 * std::max(0.0, top - z)));
+  };
+  const WallEvaluation two = evaluate_thin_wall(with({"wall[0].two_sided=true"}), density);
+  const WallEvaluation plain = evaluate_thin_wall(base, density);
+  const WallEvaluation left_alone = evaluate_thin_wall(with({"fluid[1].min=[1.3, 0.0]", "fluid[1].max=[1.45, 0.6]"}), density);
+  const WallEvaluation right_alone = evaluate_thin_wall(with({"fluid[0].min=[-0.3, 0.0]", "fluid[0].max=[-0.2, 1.0]"}), density);
+  // fluid particles by position (the blocks moved away change the ids)
+  const auto by_position = [](const WallEvaluation& e) {
+    std::map<std::pair<long, long>, std::size_t> at;
+    for (std::size_t i = 0; i < e.p.size(); ++i)
+      if (e.p.kind[i] == Kind::Fluid) at[{std::lround(e.p.x[i] * 1e4), std::lround(e.p.z[i] * 1e4)}] = i;
+    return at;
+  };
+  const auto at_left = by_position(left_alone), at_right = by_position(right_alone), at_plain = by_position(plain);
+  int compared = 0;
+  double plain_error = 0;  // the plain wall with both waters: how far the left water's ax is from alone
+  for (std::size_t i = 0; i < two.p.size(); ++i) {
+    if (two.p.kind[i] != Kind::Fluid || (two.p.x[i] > 0.5 && two.p.x[i] < 0.65)) continue;
+    const std::pair<long, long> key{std::lround(two.p.x[i] * 1e4), std::lround(two.p.z[i] * 1e4)};
+    const bool left = two.p.x[i] < 0.5;
+    const WallEvaluation& alone = left ? left_alone : right_alone;
+    const std::size_t j = (left ? at_left : at_right).at(key);
+    EXPECT_NEAR(alone.d.ax[j], two.d.ax[i], 1e-5 * (1 + std::abs(two.d.ax[i]))) << two.p.x[i] << ", " << two.p.z[i];
+    EXPECT_NEAR(alone.d.az[j], two.d.az[i], 1e-5 * (10 + std::abs(two.d.az[i]))) << two.p.x[i] << ", " << two.p.z[i];
+    EXPECT_NEAR(alone.d.drho[j], two.d.drho[i], 1e-5 * (1 + std::abs(two.d.drho[i])));
+    if (left) plain_error = std::max(plain_error, double(std::abs(plain.d.ax[at_plain.at(key)] - alone.d.ax[j])));
+    ++compared;
+  }
+  EXPECT_EQ(compared, 200 + 120);
+  EXPECT_GT(plain_error, 1.0);  // m/s^2: without two_sided the right water's lower pressure reaches the left
+}
+
+TEST(TwoSidedWall, Adami2012HasNoEndHalves) {
+  // each particle acts on both sides already: the lip's particles split at the mid-plane in x like the rest
+  const Scene s = parse_scene(kThinWall, "thin.toml",
+                              {"wall[0].two_sided=true", "wall[0].min=[0.5, 0.4]", "physics.boundary=\"adami2012\""});
+  const ParticleStore p = build_particles(s).particles;
+  int walls = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.kind[i] == Kind::Fluid) continue;
+    EXPECT_EQ(p.side[i], p.x[i] < 0.58 ? kSideMinusX : kSidePlusX) << p.x[i] << ", " << p.z[i];
+    ++walls;
+  }
+  EXPECT_EQ(walls, 3 * 16);
 }
 
 TEST(TwoSidedWall, NeedsABox) {

@@ -62,9 +62,17 @@ TEST(WallPressureAdami2012, HydrostaticAtEveryDepth) {
   const TaitEOS& eos = t.scene.physics.eos;
   const double rho_g_depth = 1000 * 9.81 * 0.5;
   int checked = 0, above = 0;
+  const double reach2 = 4.0 * t.scene.physics.h * t.scene.physics.h;
+  const auto out_of_reach = [&](std::size_t w) {
+    for (std::size_t f = 0; f < t.p.size(); ++f)
+      if (t.p.kind[f] == Kind::Fluid && std::pow(t.p.x[f] - t.p.x[w], 2) + std::pow(t.p.z[f] - t.p.z[w], 2) < reach2)
+        return false;
+    return true;
+  };
   for (std::size_t i = 0; i < t.p.size(); ++i) {
     if (t.p.kind[i] == Kind::Fluid) continue;
-    if (s.wall_weight[i] == 0) {  // out of the fluid's reach
+    EXPECT_EQ(s.wall_rho_other[i], t.p.rho[i]);  // a one-sided wall: the other side is its own
+    if (out_of_reach(i)) {
       EXPECT_EQ(t.p.rho[i], eos.rho0);
       continue;
     }

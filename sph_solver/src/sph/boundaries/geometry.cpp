@@ -112,6 +112,7 @@ int paddle_row(const WallSpec& w, double z, double dp) {
 // under a curtain wall's lip met only the half of the wall on its own side of the mid-plane: a wall pressure
 // taken from the fluid (adami2012) then held it up too weakly, and it rose into the wall along the
 // mid-plane (the chamber at dp = 0.25 m: 9 particles inside the front wall after 1 s, 21 after 5 s).
+// adami2012 has no end halves (reach 0): there every particle acts on both sides, each with its side's pressure.
 std::pair<std::uint16_t, double> wall_side(const Region& r, const Point& q, double reach) {
   const double d[4] = {q.x - r.min.x, r.max.x - q.x, q.z - r.min.z, r.max.z - q.z};
   const bool thin_in_x = r.max.x - r.min.x <= r.max.z - r.min.z;
@@ -139,6 +140,7 @@ BuiltParticles build_particles(const Scene& sc) {
   std::vector<std::uint16_t> wall_index;
   std::vector<std::pair<std::uint16_t, double>> wall_sides;
   std::uint16_t body = 0;
+  const double end_reach = sc.physics.boundary == BoundaryKind::Dbc ? 2 * sc.physics.h : 0.0;
   for (std::size_t wi = 0; wi < sc.walls.size(); ++wi) {
     const WallSpec& w = sc.walls[wi];
     const int bodies = wall_bodies(w, dp);
@@ -150,7 +152,7 @@ BuiltParticles build_particles(const Scene& sc) {
       wall_body.push_back(!moving ? 0 : bodies == 1 ? first : static_cast<std::uint16_t>(first + paddle_row(w, q.z, dp)));
       wall_kind.push_back(moving ? Kind::Moving : Kind::Wall);
       wall_index.push_back(static_cast<std::uint16_t>(wi + 1));
-      wall_sides.push_back(w.two_sided ? wall_side(w.region, q, 2 * sc.physics.h)
+      wall_sides.push_back(w.two_sided ? wall_side(w.region, q, end_reach)
                                        : std::pair<std::uint16_t, double>{kAllSides, 0.0});
     }
   }

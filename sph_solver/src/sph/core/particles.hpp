@@ -43,10 +43,11 @@ struct ParticleStore {
   // SPS sub-particle stress tau/rho (Dalrymple & Rogers 2006), symmetric 2x2.
   std::vector<real> tau_xx, tau_xz, tau_zz;
 
-  // A wall with water on two opposite sides (scene key two_sided): each of its particles acts only on the
-  // fluid on its own side of the wall's mid-plane, so that the kernel does not carry pressure through a wall
-  // thinner than its reach. side: 0 every particle; else the half it is in (WallSide); side_offset: its
-  // distance to the mid-plane (m), which moves with it.
+  // A wall with water on two opposite sides (scene key two_sided), so that the kernel does not carry pressure
+  // through a wall thinner than its reach: with dbc each of its particles acts only on the fluid on its own
+  // side of the wall's mid-plane; with adami2012 on both sides, with a pressure from each side's fluid.
+  // side: 0 every particle; else the half it is in (WallSide); side_offset: its distance to the mid-plane
+  // (m), which moves with it.
   std::vector<std::uint16_t> side;
   std::vector<real> side_offset;
 

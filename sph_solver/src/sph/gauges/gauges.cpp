@@ -108,7 +108,8 @@ void Gauges::sample(const State& s) {
         break;
       case GaugeSpec::Kind::Force: {
         // Ghost particles carry no wall number, so each rank sums over the wall particles it owns.
-        const Vec2 f = wall_force(s.physics, s.grid, s.p, g.wall, g.seg_min.x, g.seg_min.z, g.seg_max.x, g.seg_max.z);
+        const Vec2 f = wall_force(s.physics, s.grid, s.p, s.scratch.wall_rho_other, g.wall, g.seg_min.x, g.seg_min.z,
+                                  g.seg_max.x, g.seg_max.z);
         v[2 * k] = f.x;
         v[2 * k + 1] = f.z;
         break;

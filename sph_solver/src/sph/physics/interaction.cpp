@@ -20,13 +20,16 @@ void Derivatives::resize(std::size_t n, bool xsph, bool sps) {
 
 namespace {
 
-// Per-particle quantities the pair loop reads: float positions, P/rho^2, sound speed, tensile factor.
-template <class K>
+// Per-particle quantities the pair loop reads: float positions, P/rho^2, sound speed (and adami2012's
+// other-side values of both).
 void prepare(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, PairScratch& s) {
   const std::size_t n = p.size();
+  const bool other = opt.boundary == BoundaryKind::Adami2012;
+  // no wall pressure pass ran (a unit test's pair pass alone): each side is the particle's own
+  if (other && s.wall_rho_other.size() != n) s.wall_rho_other.assign(p.rho.begin(), p.rho.end());
   s.x.resize(n); s.z.resize(n); s.p_rho2.resize(n); s.cs.resize(n); s.fluid.resize(n);
   s.side_nx.resize(n); s.side_nz.resize(n); s.side_offset.resize(n);
-  if constexpr (K::tensile_correction) s.tensile.resize(n);
+  s.p_rho2_other.resize(other ? n : 0); s.cs_other.resize(other ? n : 0);
   const pos_t x0 = grid.x_min(), z0 = grid.z_min();
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
@@ -38,14 +41,21 @@ void prepare(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStor
     s.cs[i] = opt.eos.sound_speed(rho);
     s.fluid[i] = p.kind[i] == Kind::Fluid ? 1 : 0;
     side_plane(p.side[i], p.side_offset[i], s.side_nx[i], s.side_nz[i], s.side_offset[i]);
-    if constexpr (K::tensile_correction) s.tensile[i] = s.p_rho2[i] * (pr > 0 ? 0.01f : -0.2f);
+    if (other) {
+      const real ro = s.wall_rho_other[i];
+      s.p_rho2_other[i] = opt.eos.pressure(ro) / (ro * ro);
+      s.cs_other[i] = opt.eos.sound_speed(ro);
+    }
   }
 }
+
+// Monaghan's (2000) tensile-instability term's factor for a particle with P/rho^2 = p_rho2.
+inline real tensile_factor(real p_rho2) { return p_rho2 * (p_rho2 > 0 ? 0.01f : -0.2f); }
 
 template <class K, class V, class D, bool Xsph>
 void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, PairScratch& s,
               Derivatives& d) {
-  prepare<K>(opt, grid, p, s);
+  prepare(opt, grid, p, s);
   const K kernel(opt.h);
   const real h = opt.h, eta2 = 0.01f * h * h, supp2 = 4 * h * h, tiny = 1e-12f * h * h;
   const real c0 = opt.eos.c0;
@@ -73,6 +83,11 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
   const real* __restrict prho2 = s.p_rho2.data();
   const real* __restrict cs = s.cs.data();
   const real* __restrict fluid = s.fluid.data();
+  // A boundary particle's values for the fluid on the far side of its two-sided wall's mid-plane: adami2012's
+  // own pressure for that side; with dbc the same as its own (the pair is masked out instead).
+  const real* __restrict rho_far = dbc ? rho : s.wall_rho_other.data();
+  const real* __restrict prho2_far = dbc ? prho2 : s.p_rho2_other.data();
+  const real* __restrict cs_far = dbc ? cs : s.cs_other.data();
   const real* __restrict snx = s.side_nx.data();
   const real* __restrict snz = s.side_nz.data();
   const real* __restrict soff = s.side_offset.data();
@@ -124,16 +139,20 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
           for (std::size_t j = nb[r].begin; j < nb[r].end; ++j) {  // size_t: a plain induction for the vectoriser
             const real rx = xi - xs[j], rz = zi - zs[j];
             const real r2 = std::max(rx * rx + rz * rz, tiny);
-            // a particle of a two-sided wall acts only on the fluid on its side (fluid j: always true)
-            const real in = (r2 < supp2 && r2 > tiny && side_sees(snx[j], snz[j], soff[j], rx, rz)) ? real(1) : real(0);
+            // i on j's side of a two-sided wall's mid-plane (fluid j: always). dbc: a wall particle acts only on
+            // its side's fluid; adami2012: on both, with the pressure of the side i is on.
+            const bool near = side_sees(snx[j], snz[j], soff[j], rx, rz);
+            const real in = (r2 < supp2 && r2 > tiny && (near || !dbc)) ? real(1) : real(0);
+            const real rhoj = near ? rho[j] : rho_far[j], pj2 = near ? prho2[j] : prho2_far[j];
             const real q = std::sqrt(r2) * kernel.inv_h;
-            Pair pr{rx, rz, r2, in * kernel.fac_in(q), vxi - vx[j], vzi - vz[j], rhoi, rho[j], mass[j], ci, cs[j]};
+            Pair pr{rx, rz, r2, in * kernel.fac_in(q), vxi - vx[j], vzi - vz[j], rhoi, rhoj, mass[j], ci,
+                    near ? cs[j] : cs_far[j]};
             const real gx = pr.fac * rx, gz = pr.fac * rz;
             drho += pr.m_j * (pr.dvx * gx + pr.dvz * gz);
-            real pij = pi2 + prho2[j];
+            real pij = pi2 + pj2;
             if constexpr (K::tensile_correction) {
               const real f = kernel.w_in(q) / w_dp, f2 = f * f;
-              pij += (s.tensile[i] + s.tensile[j]) * f2 * f2;
+              pij += (tensile_factor(pi2) + tensile_factor(pj2)) * f2 * f2;
             }
             real vax = 0, vaz = 0;
             visc.pair(pr, pij, vax, vaz);
@@ -276,16 +295,17 @@ PointSample sample_point(const PhysicsOptions& opt, const CellGrid& grid, const 
   });
 }
 
-Vec2 wall_force(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, int wall, double lo_x,
-                double lo_z, double hi_x, double hi_z) {
+Vec2 wall_force(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p,
+                const std::vector<real>& rho_other, int wall, double lo_x, double lo_z, double hi_x, double hi_z) {
   return with_kernel(opt.kernel, opt.h, [&](auto kernel) {
     const real supp2 = 4 * opt.h * opt.h, eta2 = 0.01f * opt.h * opt.h;
     const bool artificial = opt.viscosity == ViscosityKind::Artificial;
+    const bool both_sides = opt.boundary == BoundaryKind::Adami2012;  // as in the pair pass
+    const std::vector<real>& rho_far = rho_other.size() == p.size() ? rho_other : p.rho;
     double fx = 0, fz = 0;
 #pragma omp parallel for schedule(dynamic, 64) reduction(+ : fx, fz)
     for (std::size_t b = 0; b < p.size(); ++b) {
       if (p.wall[b] != wall || p.x[b] < lo_x || p.x[b] > hi_x || p.z[b] < lo_z || p.z[b] > hi_z) continue;
-      const real pb = opt.eos.pressure(p.rho[b]) / (p.rho[b] * p.rho[b]), cb = opt.eos.sound_speed(p.rho[b]);
       real bnx, bnz, boff;
       side_plane(p.side[b], p.side_offset[b], bnx, bnz, boff);
       const int cx = grid.cell_x(p.x[b]), cz = grid.cell_z(p.z[b]);
@@ -295,12 +315,15 @@ Vec2 wall_force(const PhysicsOptions& opt, const CellGrid& grid, const ParticleS
           if (p.kind[j] != Kind::Fluid) continue;
           const real rx = static_cast<real>(p.x[j] - p.x[b]), rz = static_cast<real>(p.z[j] - p.z[b]);
           const real r2 = rx * rx + rz * rz;
-          if (r2 >= supp2 || r2 <= 0 || !side_sees(bnx, bnz, boff, rx, rz)) continue;
+          const bool near = side_sees(bnx, bnz, boff, rx, rz);
+          if (r2 >= supp2 || r2 <= 0 || !(near || both_sides)) continue;
+          const real rb = near ? p.rho[b] : rho_far[b];
           const real fac = kernel.fac(std::sqrt(r2) * kernel.inv_h);
-          real pij = opt.eos.pressure(p.rho[j]) / (p.rho[j] * p.rho[j]) + pb;
+          real pij = opt.eos.pressure(p.rho[j]) / (p.rho[j] * p.rho[j]) + opt.eos.pressure(rb) / (rb * rb);
           const real vdotr = (p.vx[j] - p.vx[b]) * rx + (p.vz[j] - p.vz[b]) * rz;
           if (artificial && vdotr < 0)
-            pij -= opt.alpha * (opt.eos.sound_speed(p.rho[j]) + cb) * (opt.h * vdotr / (r2 + eta2)) / (p.rho[j] + p.rho[b]);
+            pij -= opt.alpha * (opt.eos.sound_speed(p.rho[j]) + opt.eos.sound_speed(rb)) * (opt.h * vdotr / (r2 + eta2)) /
+                   (p.rho[j] + rb);
           const double k = static_cast<double>(p.mass[j]) * p.mass[b] * pij * fac;
           fx += k * rx;
           fz += k * rz;

@@ -50,11 +50,13 @@ struct Derivatives {
 
 // Per-evaluation float copies of what the pair loop reads, in cell order.
 struct PairScratch {
-  std::vector<real> x, z, p_rho2, cs, tensile;
+  std::vector<real> x, z, p_rho2, cs;
   std::vector<real> fluid;  // 1 for fluid, 0 for boundary particles
   std::vector<real> side_nx, side_nz, side_offset;  // a two-sided wall's halves (ParticleStore::side); (0, 0, 1) else
   std::vector<real> grad_rho_x, grad_rho_z, volume;  // renormalised density gradient, m/rho (antuono2010)
-  std::vector<real> wall_rho, wall_weight;  // a boundary particle's density from the fluid and its sum W (adami2012)
+  // adami2012: a boundary particle's density from the fluid on its own side and on the other side of a
+  // two-sided wall (wall_pressure_adami2012), and the other side's P/rho^2 and sound speed
+  std::vector<real> wall_rho, wall_rho_other, p_rho2_other, cs_other;
   // On several MPI ranks: copies a per-particle field of the owned edge columns into the neighbours' ghosts,
   // for what a first pass computes and the pair pass reads of a ghost (the density gradient).
   std::function<void(std::vector<real>&, std::vector<real>&)> share_with_ghosts;
@@ -77,8 +79,10 @@ PointSample sample_point(const PhysicsOptions& opt, const CellGrid& grid, const 
 
 // Force per unit width exerted by the fluid on the boundary particles of one wall (1 + wall index) inside
 // the box [lo, hi]: the reaction to the pressure and artificial-viscosity terms the fluid feels from them,
-// F = sum_b sum_j m_j m_b (P_j/rho_j^2 + P_b/rho_b^2 + Pi_jb) grad_j W_jb (N/m).
-Vec2 wall_force(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, int wall, double lo_x,
-                double lo_z, double hi_x, double hi_z);
+// F = sum_b sum_j m_j m_b (P_j/rho_j^2 + P_b/rho_b^2 + Pi_jb) grad_j W_jb (N/m). rho_other: the boundary
+// particles' other-side densities (PairScratch::wall_rho_other of the last evaluation, adami2012); any other
+// size: p.rho.
+Vec2 wall_force(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p,
+                const std::vector<real>& rho_other, int wall, double lo_x, double lo_z, double hi_x, double hi_z);
 
 }  // namespace sph
