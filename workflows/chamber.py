@@ -35,13 +35,14 @@ REFLECTION_CLEARANCE = 0.5              # wavelengths from eta_r3 to the front w
 OUTSIDE_GAUGE_DISTANCE = 1.0            # m seaward of the front wall (DESIGN.md §6)
 # The SPH physics of the wave scenes (scenes/wave_flume.toml and the README's piston-flume paragraph): Wendland C2
 # at h = 1.7 dp with Antuono's delta-SPH keeps the mean level and the wave height, where the quadratic kernel at
-# h = 1.3 dp without density diffusion gained energy and raised the level. The walls keep the dynamic boundary:
-# with the pressure from the fluid (adami2012) K comes closer to the RANS's (study resolution, T = 7 s: 1.186 against
-# 0.977, dbc 1.341), but at dp = 0.33 m it lets fluid into the 1 m front wall (three particles across, so the
-# chamber's half is one column thick) and the tiny chamber goes unstable (README, chamber).
+# h = 1.3 dp without density diffusion gained energy and raised the level. The walls take their pressure from the
+# fluid (adami2012), as the coupled flume's do: it cannot drift under long waves as the dynamic boundary's density
+# did (README, coupled flume at T = 12 s), and each particle of the two-sided front wall acts on both sides with
+# that side's pressure, so that three particles across it (dp = 0.33 m) hold the water out. K at the study
+# resolution (T = 7 s) is 1.320 with it, 1.341 with dbc, against the RANS's 0.977 (README, chamber).
 H_FACTOR = 1.7
 SPH_PHYSICS = {"kernel": "wendland_c2", "viscosity": "laminar_sps", "density_diffusion": "antuono2010", "delta": 0.1,
-               "c0_coef": 10}
+               "c0_coef": 10, "boundary": "adami2012"}
 # SPH: fluid lattice points are dropped within 0.75 dp of a wall particle, so the fluid can come within 0.25 dp of
 # a wall's face, and the fluid on the two sides of a wall n particles thick as close as (n + 0.5) dp: below the
 # kernel's reach 2h they would interact through it. n = 3 keeps them 3.5 dp apart at h = 1.7 dp (2h = 3.4 dp).

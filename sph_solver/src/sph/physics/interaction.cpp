@@ -20,18 +20,16 @@ void Derivatives::resize(std::size_t n, bool xsph, bool sps) {
 
 namespace {
 
-// Per-particle quantities the pair loop reads: float positions, P/rho^2, sound speed (and adami2012's
-// other-side values of both).
-void prepare(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, PairScratch& s) {
+// Per-particle quantities the pair loop reads: float positions, P/rho^2, sound speed. With adami2012 and a
+// two-sided wall in the scene also the boundary particles' other-side P/rho^2 and sound speed; returns whether
+// it filled those.
+bool prepare(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, PairScratch& s) {
   const std::size_t n = p.size();
-  const bool other = opt.boundary == BoundaryKind::Adami2012;
-  // no wall pressure pass ran (a unit test's pair pass alone): each side is the particle's own
-  if (other && s.wall_rho_other.size() != n) s.wall_rho_other.assign(p.rho.begin(), p.rho.end());
   s.x.resize(n); s.z.resize(n); s.p_rho2.resize(n); s.cs.resize(n); s.fluid.resize(n);
   s.side_nx.resize(n); s.side_nz.resize(n); s.side_offset.resize(n);
-  s.p_rho2_other.resize(other ? n : 0); s.cs_other.resize(other ? n : 0);
   const pos_t x0 = grid.x_min(), z0 = grid.z_min();
-#pragma omp parallel for schedule(static)
+  bool two_sided = false;
+#pragma omp parallel for schedule(static) reduction(|| : two_sided)
   for (std::size_t i = 0; i < n; ++i) {
     s.x[i] = static_cast<real>(p.x[i] - x0);
     s.z[i] = static_cast<real>(p.z[i] - z0);
@@ -41,12 +39,19 @@ void prepare(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStor
     s.cs[i] = opt.eos.sound_speed(rho);
     s.fluid[i] = p.kind[i] == Kind::Fluid ? 1 : 0;
     side_plane(p.side[i], p.side_offset[i], s.side_nx[i], s.side_nz[i], s.side_offset[i]);
-    if (other) {
-      const real ro = s.wall_rho_other[i];
-      s.p_rho2_other[i] = opt.eos.pressure(ro) / (ro * ro);
-      s.cs_other[i] = opt.eos.sound_speed(ro);
-    }
+    two_sided = two_sided || p.side[i] != kAllSides;
   }
+  if (opt.boundary != BoundaryKind::Adami2012 || !two_sided) return false;
+  // no wall pressure pass ran (a unit test's pair pass alone): each side is the particle's own
+  if (s.wall_rho_other.size() != n) s.wall_rho_other.assign(p.rho.begin(), p.rho.end());
+  s.p_rho2_other.resize(n); s.cs_other.resize(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const real ro = s.wall_rho_other[i];
+    s.p_rho2_other[i] = p.side[i] == kAllSides ? s.p_rho2[i] : opt.eos.pressure(ro) / (ro * ro);
+    s.cs_other[i] = p.side[i] == kAllSides ? s.cs[i] : opt.eos.sound_speed(ro);
+  }
+  return true;
 }
 
 // Monaghan's (2000) tensile-instability term's factor for a particle with P/rho^2 = p_rho2.
@@ -55,7 +60,7 @@ inline real tensile_factor(real p_rho2) { return p_rho2 * (p_rho2 > 0 ? 0.01f : 
 template <class K, class V, class D, bool Xsph>
 void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, PairScratch& s,
               Derivatives& d) {
-  prepare(opt, grid, p, s);
+  const bool far_values = prepare(opt, grid, p, s);
   const K kernel(opt.h);
   const real h = opt.h, eta2 = 0.01f * h * h, supp2 = 4 * h * h, tiny = 1e-12f * h * h;
   const real c0 = opt.eos.c0;
@@ -84,10 +89,11 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
   const real* __restrict cs = s.cs.data();
   const real* __restrict fluid = s.fluid.data();
   // A boundary particle's values for the fluid on the far side of its two-sided wall's mid-plane: adami2012's
-  // own pressure for that side; with dbc the same as its own (the pair is masked out instead).
-  const real* __restrict rho_far = dbc ? rho : s.wall_rho_other.data();
-  const real* __restrict prho2_far = dbc ? prho2 : s.p_rho2_other.data();
-  const real* __restrict cs_far = dbc ? cs : s.cs_other.data();
+  // pressure of that side; else its own (dbc masks the pair out instead), read from the same arrays, which
+  // costs a scene without a two-sided wall no memory traffic.
+  const real* __restrict rho_far = far_values ? s.wall_rho_other.data() : rho;
+  const real* __restrict prho2_far = far_values ? s.p_rho2_other.data() : prho2;
+  const real* __restrict cs_far = far_values ? s.cs_other.data() : cs;
   const real* __restrict snx = s.side_nx.data();
   const real* __restrict snz = s.side_nz.data();
   const real* __restrict soff = s.side_offset.data();
