@@ -138,6 +138,7 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
           d.ax[i] = 0; d.az[i] = 0; d.drho[i] = drho;
           continue;
         }
+        const real tensile_i = K::tensile_correction ? tensile_factor(pi2) : real(0);
         for (int r = 0; r < nr; ++r) {
           // Every candidate of the range is computed and pairs outside the support are masked to zero,
           // so that this loop runs in SIMD lanes.
@@ -158,7 +159,7 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
             real pij = pi2 + pj2;
             if constexpr (K::tensile_correction) {
               const real f = kernel.w_in(q) / w_dp, f2 = f * f;
-              pij += (tensile_factor(pi2) + tensile_factor(pj2)) * f2 * f2;
+              pij += (tensile_i + tensile_factor(pj2)) * f2 * f2;
             }
             real vax = 0, vaz = 0;
             visc.pair(pr, pij, vax, vaz);
