@@ -72,3 +72,35 @@ def test_results_and_page(quick):
     text = page.read_text()
     assert "dam_break_narrow_band" in text and "Failures" in text
     assert list(out.glob("group_*.png"))
+
+
+def test_an_interrupted_suite_resumes_and_a_finished_case_is_not_rerun(tmp_path, monkeypatch):
+    case = replace(next(c for c in stress.stress_cases() if c.name == "still_water"), name="resume",
+                   quick=("time.end=4",))
+    whole = stress.run_case(replace(case, name="whole"), tmp_path, quick=True)
+    real = stress.run_sph
+
+    def cut_short(*args, **kwargs):
+        return real(*args, **{**kwargs, "extra_args": [*kwargs.get("extra_args", []), "--max-steps", "400"]})
+
+    monkeypatch.setattr(stress, "run_sph", cut_short)
+    cut = stress.run_case(case, tmp_path, quick=True)
+    assert cut["status"].startswith("interrupted") and not cut["restarted"]
+    monkeypatch.setattr(stress, "run_sph", real)
+    resumed = stress.run_case(case, tmp_path, quick=True)
+    assert resumed["restarted"] and resumed["completed"]
+    assert json.loads((tmp_path / "resume" / "summary.json").read_text())["restarts"] == 1
+    # the restart continues bit for bit
+    for key in ("steps", "worst_density_deviation", "max_speed", "final_max_speed", "dt_min"):
+        assert resumed[key] == whole[key], key
+
+    def must_not_run(*args, **kwargs):
+        raise AssertionError("a finished case was run again")
+
+    monkeypatch.setattr(stress, "run_sph", must_not_run)
+    again = stress.run_case(case, tmp_path, quick=True)
+    assert again["reused"] and again["steps"] == resumed["steps"]
+    # other inputs in the same folder: a fresh run
+    monkeypatch.setattr(stress, "run_sph", real)
+    other = stress.run_case(replace(case, quick=("time.end=3",)), tmp_path, quick=True)
+    assert not other["reused"] and not other["restarted"] and other["sim_time_s"] == pytest.approx(3.0)

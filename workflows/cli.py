@@ -107,6 +107,7 @@ def cmd_stress(args: argparse.Namespace) -> int:
     rows, page = run_stress(args.out or OUT, quick=args.quick, only=args.case, jobs=args.jobs, threads=args.threads)
     for r in rows:
         extra = "; ".join(r.get("failures") or []) or (r["status"] if not r.get("completed") else "")
+        extra += " (finished run reused)" if r.get("reused") else " (continued from its checkpoint)" if r.get("restarted") else ""
         print(f"  {r['verdict']:20s} {r['name']:20s} {_fmt_stress(r)} {extra}")
     failed = [r["name"] for r in rows if r["verdict"] == "FAIL"]
     print(f"stress: {len(rows)} cases, {len(failed)} expected-stable failed{': ' + ', '.join(failed) if failed else ''}; "
@@ -161,7 +162,7 @@ def parser() -> argparse.ArgumentParser:
     fd.add_argument("--out", type=Path, default=None)
     fd.add_argument("--threads", type=int, default=None, help="OpenMP threads for the SPH run")
     fd.set_defaults(func=cmd_free_decay)
-    st = sub.add_parser("stress", help="the SPH stability suite (make stress)")
+    st = sub.add_parser("stress", help="the SPH stability suite (make stress); an interrupted suite resumes")
     st.add_argument("--quick", action="store_true", help="the quick variants (seconds to a minute each)")
     st.add_argument("--case", action="append", default=None, metavar="NAME", help="run only this case (repeatable)")
     st.add_argument("--out", type=Path, default=None, help="default: stress/")
