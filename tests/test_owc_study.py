@@ -62,6 +62,7 @@ def test_tiny_chamber_runs_both_models_and_reports(tiny_case, tmp_path):
     assert page.is_file() and (tmp_path / "report.md").is_file()
     text = (tmp_path / "report.md").read_text()
     assert "| sph |" in text and "| rans |" in text
+    assert "Linear, inviscid theory" in text and (tmp_path / "sweep.png").is_file()
     assert (tmp_path / "timeseries.png").stat().st_size > 10_000
 
 

@@ -74,14 +74,29 @@ def _save(fig: plt.Figure, path: Path) -> Path:
     return path
 
 
-def plot_sweep(rows: list[dict], x: str, ys: Sequence[str], path: Path, xlabel: str) -> Path:
-    """Each y in ys against x, SPH and RANS as two lines."""
+def _unwrapped(name: str, values: Sequence[float]) -> np.ndarray:
+    """A phase lag (a name ending in _deg) without its 360-degree jumps along the sweep, its first value in
+    (-90, 270] (a chamber lags its wave by 0 to about 200 degrees: -176 is drawn as 184, beside 175)."""
+    v = np.asarray(values, dtype=float)
+    if not name.endswith("_deg") or v.size == 0 or not np.all(np.isfinite(v)):
+        return v
+    v = np.unwrap(v, period=360.0)
+    return v - 360.0 * np.ceil((v[0] - 270.0) / 360.0)
+
+
+def plot_sweep(rows: list[dict], x: str, ys: Sequence[str], path: Path, xlabel: str,
+               reference: tuple[str, Sequence[float], dict[str, Sequence[float]]] | None = None) -> Path:
+    """Each y in ys against x, SPH and RANS as two lines; `reference` (label, x values, {y: values}) as a
+    third, thin line where it has that y."""
     fig, axes = plt.subplots(len(ys), 1, figsize=(6, 2.6 * len(ys)), sharex=True, squeeze=False)
     for ax, y in zip(axes[:, 0], ys):
         for model, style in (("sph", "o-"), ("rans", "s--")):
             pts = sorted((r[x], r[y]) for r in rows if r.get("model") == model and y in r and r.get(x) is not None)
             if pts:
-                ax.plot(*zip(*pts), style, label=model.upper())
+                xs, vs = zip(*pts)
+                ax.plot(xs, _unwrapped(y, vs), style, label=model.upper())
+        if reference and y in reference[2]:
+            ax.plot(reference[1], _unwrapped(y, reference[2][y]), "k-", lw=0.8, label=reference[0])
         ax.set_ylabel(y)
         ax.grid(alpha=0.3)
         ax.legend()

@@ -20,7 +20,10 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from . import REPO_ROOT
+from .analysis.owc_matched_eigenfunctions import linear_chamber_response
 from .coupled import write_json
 from .owc_study import ChamberSpec, run_case, spec_with
 from .report import plot_convergence, plot_cost_error, plot_snapshot, plot_sweep, plot_timeseries, write_report
@@ -117,6 +120,23 @@ def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None
     return report(study, out, list(rows.values()))
 
 
+def _linear_geometry(spec: ChamberSpec) -> dict[str, float]:
+    g = spec.chamber()
+    return {"depth": g.depth, "draft": g.draft, "wall_thickness": g.wall_thickness, "chamber_length": g.chamber_length,
+            "inside_gauge": g.gauges["eta_in"] - g.x_front_inner, "outside_gauge": g.x_front_outer - g.gauges["eta_out"]}
+
+
+def linear_reference(cases: tuple[ChamberSpec, ...]) -> list[dict[str, Any]]:
+    """The linear, inviscid chamber at each case's period (its geometry and gauges): K, phi_deg,
+    phi_out_in_deg (exactly 0 or 180 degrees in this lossless theory) and |eta_out| / incident amplitude."""
+    out = []
+    for spec in cases:
+        r = linear_chamber_response(spec.period, **_linear_geometry(spec))
+        out.append({"model": "linear", "T": spec.period, "K": r.K, "phi_deg": r.phi_deg, "phi_out_in_deg": r.phi_out_in_deg,
+                    "eta_out_over_incident": r.eta_out_over_incident})
+    return out
+
+
 def _mpi_world():
     """MPI.COMM_WORLD when launched under mpirun with mpi4py available, else None."""
     if not any(k in os.environ for k in ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK")):
@@ -129,8 +149,13 @@ def report(study: Study, out: Path, rows: list[dict]) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     ok = [r for r in rows if r.get("status") == "ok"]
     plots: list[tuple[str, Path]] = []
+    linear = linear_reference(study.cases) if study.name == "resonance" else None
     if study.name == "resonance" and ok:
-        plots.append(("K and phi_deg against T, SPH and RANS", plot_sweep(ok, "T", ["K", "phi_deg"], out / "sweep.png", "T (s)")))
+        periods = np.linspace(min(c.period for c in study.cases), max(c.period for c in study.cases), 81)
+        curve = [linear_chamber_response(T, **_linear_geometry(study.cases[0])) for T in periods]
+        plots.append(("K and phi_deg against T, SPH and RANS; the line is linear, inviscid theory (no loss at the lip)",
+                      plot_sweep(ok, "T", ["K", "phi_deg"], out / "sweep.png", "T (s)",
+                                 ("linear theory", periods, {"K": [c.K for c in curve], "phi_deg": [c.phi_deg for c in curve]}))))
     if study.name == "rough" and ok:
         plots.append(("K, wall force peaks and the SPH's overtopping in the analysis window against H", plot_sweep(
             ok, "H", ["K", "force_front_max_N_per_m", "force_back_max_N_per_m", "overtopping_m3_per_m"], out / "sweep.png",
@@ -158,6 +183,10 @@ def report(study: Study, out: Path, rows: list[dict]) -> Path:
                "K = H1(eta_in)/H1(incident at the front-wall face, incident-only far field); phi_deg: lag of eta_in "
                "behind that incident wave; phi_out_in_deg: lag of eta_in behind eta_out (ill-conditioned where "
                "|eta_out| < 0.2 of the incident amplitude)."]
+    if linear:
+        summary.append("Linear, inviscid theory (matched eigenfunctions, workflows/analysis/owc_matched_eigenfunctions.py; "
+                       "it loses no energy, so the models' K sits below it by what they lose at the lip): "
+                       + ", ".join(f"T = {r['T']:g} s: K {r['K']:.3f}, phi_deg {r['phi_deg']:.1f}" for r in linear) + ".")
     settings = {"study": study.name, "cases": [asdict(c) for c in study.cases],
                 "command": f"python -m workflows sweep {study.name}", "repository": str(REPO_ROOT)}
     return write_report(out, study.title, summary, rows, settings, plots)

@@ -1,12 +1,13 @@
 """Wave analysis for the OWC study: harmonic fit, zero-crossing heights, reflection separation,
-linear dispersion, and the chamber's amplification factor K and phase lag φ.
+linear dispersion, the chamber's amplification factor K and phase lag φ, and the chamber's linear theory.
 
 One module per published method. Conventions shared by all of them: a component
 a·cos(ωt − θ) has phase θ referred to t = 0 of the signals' clock (θ grows with lag), and
 incident waves travel towards +x, towards the reflector.
 """
-from .dispersion import G, group_velocity, piston_m1, wavelength, wavenumber
+from .dispersion import G, evanescent_wavenumbers, group_velocity, piston_m1, wavelength, wavenumber
 from .harmonic_fit import HarmonicFit, fit_harmonics, wrap_phase_deg
+from .owc_matched_eigenfunctions import LinearChamber, linear_chamber_response
 from .owc_metrics import amplification_factor, amplification_from_fits, phase_lag_deg, phase_lag_from_fits
 from ._reflection import ReflectionResult
 from .reflection_goda_suzuki1976 import separate_goda_suzuki
@@ -16,12 +17,15 @@ from .zero_crossing import ZeroCrossingResult, lowpass_zero_phase, zero_crossing
 __all__ = [
     "G",
     "HarmonicFit",
+    "LinearChamber",
     "ReflectionResult",
     "ZeroCrossingResult",
     "amplification_factor",
     "amplification_from_fits",
+    "evanescent_wavenumbers",
     "fit_harmonics",
     "group_velocity",
+    "linear_chamber_response",
     "lowpass_zero_phase",
     "phase_lag_deg",
     "phase_lag_from_fits",

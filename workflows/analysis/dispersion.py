@@ -65,3 +65,24 @@ def group_velocity(period: ArrayLike, depth: ArrayLike, g: float = G) -> float |
     kh = k * np.asarray(depth, dtype=float)
     cg = 0.5 * omega / k * (1.0 + 2.0 * kh / np.sinh(2.0 * kh))
     return float(cg) if np.ndim(cg) == 0 else cg
+
+
+def evanescent_wavenumbers(omega: float, depth: float, count: int, g: float = G) -> np.ndarray:
+    """The first `count` evanescent roots κ_n (rad/m, increasing) of ω² = −g·κ·tan(κ·h): the modes
+    cos(κ_n(z + h))·e^{−κ_n|x|} of linear waves in depth h, one in each ((n − ½)π/h, nπ/h)."""
+    omega = float(_positive_finite(omega, "omega"))
+    depth = float(_positive_finite(depth, "depth"))
+    if count < 0:
+        raise ValueError(f"count: must be >= 0, got {count!r}")
+    y = omega**2 * depth / g
+    n_pi = np.pi * np.arange(1, count + 1)
+    # κh = nπ − δ with tan δ = y/(nπ − δ): the map δ -> arctan(y/(nπ − δ)) contracts by at most 1/π, from any
+    # δ in (0, π/2), and stays accurate where the root crowds nπ (long waves, high n)
+    delta = np.full(count, 0.25 * np.pi)
+    for _ in range(60):
+        new = np.arctan(y / (n_pi - delta))
+        if np.all(np.abs(new - delta) <= 1e-15 * n_pi):
+            delta = new
+            break
+        delta = new
+    return (n_pi - delta) / depth
