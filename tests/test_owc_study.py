@@ -75,3 +75,11 @@ def test_study_definitions_cover_the_paper():
     with pytest.raises(ValueError, match="study 'tidal' is not valid"):
         study_cases("tidal", quick=True)
     json.dumps([c.__dict__ for c in res.cases])  # specs are plain data (results.json rows carry them)
+
+
+def test_the_acceptance_compares_phases_the_short_way_round():
+    from workflows.validate import phase_difference_deg
+    # the quick resonance study at T = 5 s: SPH 174.6 deg, RANS -176.4 deg, 9 deg apart (not 351)
+    assert phase_difference_deg(174.6, -176.4) == pytest.approx(9.0)
+    assert phase_difference_deg(10.0, 350.0) == pytest.approx(20.0)
+    assert phase_difference_deg(0.0, 180.0) == pytest.approx(180.0)

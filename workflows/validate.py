@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from . import REPO_ROOT
-from .analysis import piston_m1, wavenumber
+from .analysis import piston_m1, wavenumber, wrap_phase_deg
 from .sph_run import run_sph
 from .validation import dam_break, still_tank, wave_flume, wave_reflection
 
@@ -185,13 +185,18 @@ def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12
     return passed
 
 
+def phase_difference_deg(a: float, b: float) -> float:
+    """|a − b| of two phases in degrees, the short way round (0 ... 180): 174.6 and −176.4 differ by 9."""
+    return abs(float(wrap_phase_deg(a - b)))
+
+
 def validate_owc(out: Path) -> bool:
     """The chamber acceptance at the study resolution: the resonance and resolution studies, then
     |K_SPH - K_RANS| <= max(0.10, 10 %) and |phi_SPH - phi_RANS| <= 15 deg at every T (phi_out_in too where
     well conditioned), K at T = 7 s within 5 % between the two finest SPH resolutions, natural periods of the
     free decay within 3 %."""
     from .free_decay import run_and_report
-    from .studies import run_study
+    from .studies import linear_reference, run_study, study_cases
     studies = REPO_ROOT / "runs" / "studies"
     run_study("resonance", studies / "resonance")
     run_study("resolution", studies / "resolution")
@@ -205,13 +210,18 @@ def validate_owc(out: Path) -> bool:
             passed = False
             continue
         s, r = pair["sph"], pair["rans"]
-        dk, dphi = abs(s["K"] - r["K"]), abs(s["phi_deg"] - r["phi_deg"])
+        dk, dphi = abs(s["K"] - r["K"]), phase_difference_deg(s["phi_deg"], r["phi_deg"])
         well = s["phi_out_in_well_conditioned"] and r["phi_out_in_well_conditioned"]
-        dphi_oi = abs(s["phi_out_in_deg"] - r["phi_out_in_deg"]) if well else None
+        dphi_oi = phase_difference_deg(s["phi_out_in_deg"], r["phi_out_in_deg"]) if well else None
         ok = dk <= max(0.10, 0.10 * r["K"]) and dphi <= 15 and (dphi_oi is None or dphi_oi <= 15)
         passed &= ok
         checks.append({"T": T, "K_sph": s["K"], "K_rans": r["K"], "dK": dk, "dphi_deg": dphi,
                        "dphi_out_in_deg": dphi_oi, "passed": ok})
+    # for context, not a criterion: the lossless chamber both models should sit under near resonance
+    linear = {c["T"]: c for c in linear_reference(study_cases("resonance", quick=False).cases)}
+    for c in checks:
+        if c["T"] in linear:
+            c["K_linear_inviscid"], c["phi_deg_linear_inviscid"] = linear[c["T"]]["K"], linear[c["T"]]["phi_deg"]
     res = json.loads((studies / "resolution" / "results.json").read_text())["cases"]
     sph = sorted((r for r in res if r["model"] == "sph" and r.get("status") == "ok"), key=lambda r: r["dp"])
     conv = abs(sph[0]["K"] / sph[1]["K"] - 1) if len(sph) >= 2 else None
