@@ -53,3 +53,16 @@ def test_tiny_free_decay_gives_one_natural_period_in_both_models(cache):
     c = compare_models(rows)
     assert abs(c["natural_period_ratio"] - 1) < 0.05, c
     assert abs(sph["damping_ratio"] - rans["damping_ratio"]) < 0.1, c
+
+
+def test_the_linear_reference_is_fitted_as_the_models_are_and_drawn_with_them(tmp_path):
+    from workflows.free_decay import linear_reference, plot_free_decay
+    spec = FreeDecaySpec()
+    lin = linear_reference(spec)
+    # the canonical chamber: 7.70 s and 0.30 (the study's models from +1.0 m: SPH 7.93 s, RANS 7.77 s)
+    assert 7.4 < lin["natural_period_s"] < 8.0 and 0.2 < lin["damping_ratio"] < 0.4
+    t, eta = lin["series"]["t"], lin["series"]["eta_over_eta0"]
+    assert t[-1] >= spec.fit_until() and eta[0] == pytest.approx(1.0)
+    row = {"model": "sph", "initial_displacement_m": 1.0, "natural_period_s": 7.9, "damping_ratio": 0.3,
+           "series": {"t": t, "eta_in": eta}}
+    assert plot_free_decay([row], spec, tmp_path / "fd.png", lin).stat().st_size > 10_000

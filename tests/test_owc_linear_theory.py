@@ -73,3 +73,28 @@ def test_phase_lags_are_drawn_without_their_360_degree_jumps() -> None:
     np.testing.assert_allclose(_unwrapped("phi_deg", [-176.4, 124.4, 93.2]), [183.6, 124.4, 93.2])
     np.testing.assert_allclose(_unwrapped("phi_deg", [174.6, -170.0]), [174.6, 190.0])
     assert list(_unwrapped("K", [1.0, -2.0])) == [1.0, -2.0]
+
+
+def test_a_pressure_on_the_chamber_radiates_the_power_it_puts_in() -> None:
+    # the radiation problem's energy balance: the mean power of a uniform pressure p0 cos(wt) on the chamber's
+    # surface, -<p dV/dt>, leaves as the wave radiated to sea, (1/2) rho g a_r^2 c_g (rho = 1)
+    from workflows.analysis.dispersion import group_velocity
+    from workflows.analysis.owc_matched_eigenfunctions import _Geometry, _solve
+    geo = _Geometry(10.0, 5.0, 1.0, 10.0)
+    for period in (5.0, 7.8, 12.0):
+        omega = 2 * math.pi / period
+        sol = _solve(omega, geo, 60, incident=False, pressure_head=1.0)
+        power_in = -0.5 * (np.conj(1.0) * (-1j * omega * sol.chamber_volume())).real
+        a_r = abs(1j * omega / G * sol.R[0] * sol.surface[0])
+        assert power_in == pytest.approx(0.5 * G * a_r**2 * group_velocity(period, 10.0), rel=1e-6)
+
+
+def test_a_slow_pressure_pushes_the_column_down_by_its_head_and_a_released_column_comes_to_rest() -> None:
+    from workflows.analysis.owc_matched_eigenfunctions import chamber_pressure_response, linear_free_decay
+    assert chamber_pressure_response(0.005) == pytest.approx(1.0, abs=1e-3)
+    t = np.linspace(0.0, 60.0, 61)
+    eta = linear_free_decay(t, omega_max=6.0, samples=600)
+    assert eta[0] == pytest.approx(1.0)
+    # released, it falls, and 40 s on it has settled (a ringing of about 1 % stays: the closed chamber's sloshing
+    # modes, which the gap under the wall barely lets radiate)
+    assert eta[1] < 1.0 and np.all(np.abs(eta[40:]) < 0.03)

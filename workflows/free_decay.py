@@ -22,6 +22,7 @@ import numpy as np
 from foam_cases.owc_chamber.config import DEFAULT_NUMERICS
 
 from .analysis import G
+from .analysis.owc_matched_eigenfunctions import linear_free_decay
 from .chamber import ChamberGeometry, chamber_geometry, foam_case_config, free_decay_scene
 from .coupled import write_json
 from .owc_rans import FreeDecayFit, fit_free_decay, run_owc_rans
@@ -100,6 +101,19 @@ def run_free_decay(spec: FreeDecaySpec, threads: int | None = None, progress: bo
     return rows
 
 
+def linear_reference(spec: FreeDecaySpec) -> dict[str, Any]:
+    """The same release in linear, inviscid theory (the chamber's mean level; analysis.owc_matched_eigenfunctions),
+    fitted as the models are, over the same window: the column damped only by the wave it radiates. With
+    ω up to 6 rad/s in 600 steps its natural period is within 0.03 % of 12 rad/s in 2,400 (canonical chamber)."""
+    g = spec.chamber()
+    t = np.arange(0.0, spec.fit_until() + 0.05, 0.05)
+    eta = linear_free_decay(t, omega_max=6.0, samples=600, depth=g.depth, draft=g.draft,
+                            wall_thickness=g.wall_thickness, chamber_length=g.chamber_length)
+    fit = fit_free_decay(t, eta, until=spec.fit_until(), period_guess=spec.period)
+    return {"model": "linear", "natural_period_s": fit.natural_period, "damping_ratio": fit.damping_ratio,
+            "damped_period_s": fit.damped_period, "series": {"t": t, "eta_over_eta0": eta}}
+
+
 def compare_models(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """SPH against RANS: the natural-period ratio and whether it meets NATURAL_PERIOD_TOLERANCE."""
     by = {r["model"]: r for r in rows}
@@ -109,7 +123,8 @@ def compare_models(rows: list[dict[str, Any]]) -> dict[str, Any]:
             "passed": bool(abs(ratio - 1.0) <= NATURAL_PERIOD_TOLERANCE)}
 
 
-def plot_free_decay(rows: list[dict[str, Any]], spec: FreeDecaySpec, path: Path) -> Path:
+def plot_free_decay(rows: list[dict[str, Any]], spec: FreeDecaySpec, path: Path,
+                    linear: dict[str, Any] | None = None) -> Path:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -118,6 +133,10 @@ def plot_free_decay(rows: list[dict[str, Any]], spec: FreeDecaySpec, path: Path)
         s = r["series"]
         ax.plot(s["t"], s["eta_in"], label=f"{r['model'].upper()} (from {r['initial_displacement_m']:+.2f} m): T_n = "
                                            f"{r['natural_period_s']:.2f} s, zeta = {r['damping_ratio']:.2f}")
+    if linear and rows:
+        ax.plot(linear["series"]["t"], rows[0]["initial_displacement_m"] * linear["series"]["eta_over_eta0"], "k--", lw=0.8,
+                label=f"linear, inviscid (chamber mean): T_n = {linear['natural_period_s']:.2f} s, "
+                      f"zeta = {linear['damping_ratio']:.2f}")
     ax.axvline(spec.fit_until(), color="grey", ls=":", label="fit ends (radiated wave back)")
     ax.set(xlabel="t (s)", ylabel="eta_in (m)", title="Free decay of the chamber's water column")
     ax.legend(fontsize=8)
@@ -135,9 +154,14 @@ def run_and_report(out: Path, quick: bool, threads: int | None = None) -> dict[s
     spec = QUICK if quick else FULL
     t0 = time.perf_counter()
     rows = run_free_decay(spec, threads=threads)
+    linear = linear_reference(spec)
     out.mkdir(parents=True, exist_ok=True)
-    plot_free_decay(rows, spec, out / "free_decay.png")
-    result = {"study": "free_decay", "quick": quick, "fit_until_s": spec.fit_until(), "comparison": compare_models(rows), "wall_time_s": time.perf_counter() - t0,
+    plot_free_decay(rows, spec, out / "free_decay.png", linear)
+    comparison = compare_models(rows)
+    for r in rows:  # for context, not a criterion
+        comparison[f"natural_period_{r['model']}_over_linear"] = r["natural_period_s"] / linear["natural_period_s"]
+    result = {"study": "free_decay", "quick": quick, "fit_until_s": spec.fit_until(), "comparison": comparison,
+              "linear_inviscid": {k: v for k, v in linear.items() if k != "series"}, "wall_time_s": time.perf_counter() - t0,
               "cases": [{k: v for k, v in r.items() if k != "series"} for r in rows]}
     write_json(out / "results.json", result)
     return result
