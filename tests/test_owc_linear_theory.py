@@ -91,7 +91,8 @@ def test_a_pressure_on_the_chamber_radiates_the_power_it_puts_in() -> None:
 
 def test_a_slow_pressure_pushes_the_column_down_by_its_head_and_a_released_column_comes_to_rest() -> None:
     from workflows.analysis.owc_matched_eigenfunctions import chamber_pressure_response, linear_free_decay
-    assert chamber_pressure_response(0.005) == pytest.approx(1.0, abs=1e-3)
+    slow = chamber_pressure_response(0.005)
+    assert slow.real == pytest.approx(1.0, abs=1e-3) and abs(slow.imag) < 0.01  # the radiated part ~ omega
     t = np.linspace(0.0, 60.0, 61)
     eta = linear_free_decay(t, omega_max=6.0, samples=600)
     assert eta[0] == pytest.approx(1.0)

@@ -198,5 +198,5 @@ def linear_free_decay(t: np.ndarray, omega_max: float = 12.0, samples: int = 240
     re_g = np.array([chamber_pressure_response(om, **geometry).real for om in omega])
     integrand = re_g[:, None] * np.sin(np.outer(omega, t)) / omega[:, None]
     # the integrand tends to t as ω → 0: the first panel from ω = 0 by the trapezoid with that limit
-    step = np.trapz(integrand, omega, axis=0) + 0.5 * omega[0] * (integrand[0] + t)
+    step = np.trapezoid(integrand, omega, axis=0) + 0.5 * omega[0] * (integrand[0] + t)
     return 1.0 - 2.0 / math.pi * step
