@@ -86,6 +86,11 @@ class ChamberGeometry(ChamberShape):
                 raise GeometryError(f"gauges.{name} = {self.gauges[name]} m is not seaward of the front wall "
                                     f"(x < {self.x_front_outer:.3f} m)")
 
+    def linear_shape(self) -> dict[str, float]:
+        """The dimensions analysis.owc_matched_eigenfunctions takes, as its keyword arguments."""
+        return {"depth": self.depth, "draft": self.draft, "wall_thickness": self.wall_thickness,
+                "chamber_length": self.chamber_length}
+
     def front_wall_box(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """(x, z) of the front wall's lower-seaward and upper-chamber corners: the one shape both models use."""
         return (self.x_front_outer, self.z_lip), (self.x_front_inner, self.z_wall_top)

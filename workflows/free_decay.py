@@ -105,10 +105,8 @@ def linear_reference(spec: FreeDecaySpec) -> dict[str, Any]:
     """The same release in linear, inviscid theory (the chamber's mean level; analysis.owc_matched_eigenfunctions),
     fitted as the models are, over the same window: the column damped only by the wave it radiates. With
     ω up to 6 rad/s in 600 steps its natural period is within 0.03 % of 12 rad/s in 2,400 (canonical chamber)."""
-    g = spec.chamber()
     t = np.arange(0.0, spec.fit_until() + 0.05, 0.05)
-    eta = linear_free_decay(t, omega_max=6.0, samples=600, depth=g.depth, draft=g.draft,
-                            wall_thickness=g.wall_thickness, chamber_length=g.chamber_length)
+    eta = linear_free_decay(t, omega_max=6.0, samples=600, **spec.chamber().linear_shape())
     fit = fit_free_decay(t, eta, until=spec.fit_until(), period_guess=spec.period)
     return {"model": "linear", "natural_period_s": fit.natural_period, "damping_ratio": fit.damping_ratio,
             "damped_period_s": fit.damped_period, "series": {"t": t, "eta_over_eta0": eta}}

@@ -122,8 +122,8 @@ def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None
 
 def _linear_geometry(spec: ChamberSpec) -> dict[str, float]:
     g = spec.chamber()
-    return {"depth": g.depth, "draft": g.draft, "wall_thickness": g.wall_thickness, "chamber_length": g.chamber_length,
-            "inside_gauge": g.gauges["eta_in"] - g.x_front_inner, "outside_gauge": g.x_front_outer - g.gauges["eta_out"]}
+    return {**g.linear_shape(), "inside_gauge": g.gauges["eta_in"] - g.x_front_inner,
+            "outside_gauge": g.x_front_outer - g.gauges["eta_out"]}
 
 
 def linear_reference(cases: tuple[ChamberSpec, ...]) -> list[dict[str, Any]]:
@@ -152,7 +152,8 @@ def report(study: Study, out: Path, rows: list[dict]) -> Path:
     linear = linear_reference(study.cases) if study.name == "resonance" else None
     if study.name == "resonance" and ok:
         periods = np.linspace(min(c.period for c in study.cases), max(c.period for c in study.cases), 81)
-        curve = [linear_chamber_response(T, **_linear_geometry(study.cases[0])) for T in periods]
+        geometry = _linear_geometry(study.cases[0])  # one chamber at every period
+        curve = [linear_chamber_response(T, **geometry) for T in periods]
         plots.append(("K and phi_deg against T, SPH and RANS; the line is linear, inviscid theory (no loss at the lip)",
                       plot_sweep(ok, "T", ["K", "phi_deg"], out / "sweep.png", "T (s)",
                                  ("linear theory", periods, {"K": [c.K for c in curve], "phi_deg": [c.phi_deg for c in curve]}))))

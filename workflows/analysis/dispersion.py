@@ -81,8 +81,8 @@ def evanescent_wavenumbers(omega: float, depth: float, count: int, g: float = G)
     delta = np.full(count, 0.25 * np.pi)
     for _ in range(60):
         new = np.arctan(y / (n_pi - delta))
-        if np.all(np.abs(new - delta) <= 1e-15 * n_pi):
-            delta = new
-            break
+        converged = np.all(np.abs(new - delta) <= 1e-15 * n_pi)
         delta = new
+        if converged:
+            break
     return (n_pi - delta) / depth

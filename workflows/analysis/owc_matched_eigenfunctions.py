@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
@@ -32,6 +33,12 @@ from .harmonic_fit import wrap_phase_deg
 __all__ = ["LinearChamber", "chamber_pressure_response", "linear_chamber_response", "linear_free_decay"]
 
 _QUADRATURE_POINTS = 400  # Gauss-Legendre over the gap for the mode overlaps (smooth integrands)
+
+
+@cache
+def _gauss_legendre() -> tuple[np.ndarray, np.ndarray]:
+    # the same nodes for every solve: computing them is two thirds of a solve's time
+    return np.polynomial.legendre.leggauss(_QUADRATURE_POINTS)
 
 
 @dataclass(frozen=True)
@@ -115,7 +122,7 @@ def _solve(omega: float, geo: _Geometry, modes: int, incident: bool, pressure_he
     gap = h - d
     lam = np.arange(n) * math.pi / gap
     # overlaps M[n, m] = ∫ Z_n Y_m over the gap −h < z < −d
-    xg, wg = np.polynomial.legendre.leggauss(_QUADRATURE_POINTS)
+    xg, wg = _gauss_legendre()
     z = -h + 0.5 * gap * (xg + 1)
     Z = _depth_modes(k, h, z)
     y_norm = np.where(np.arange(n) == 0, math.sqrt(1 / gap), math.sqrt(2 / gap))
