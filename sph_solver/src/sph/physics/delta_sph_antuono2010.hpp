@@ -63,7 +63,7 @@ struct DeltaSphAntuono2010 {
 #pragma omp simd reduction(+ : mxx, mxz, mzz, bx, bz)
             for (std::size_t j = nb[r].begin; j < nb[r].end; ++j) {
               const real rx = xi - xs[j], rz = zi - zs[j];
-              const real r2 = std::max(rx * rx + rz * rz, tiny);
+              const real r2 = squared_distance(rx, rz, tiny);
               const real in = (r2 < supp2 && r2 > tiny) ? vol[j] : real(0);
               const real vf = in * kernel.fac_in(std::sqrt(r2) * kernel.inv_h);
               // r_ji (x) grad_i W_ij = -r_ij (x) r_ij fac: symmetric.

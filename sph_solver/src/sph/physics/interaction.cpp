@@ -110,8 +110,9 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
   const real* __restrict grx = s.grad_rho_x.data();
   const real* __restrict grz = s.grad_rho_z.data();
   if constexpr (Kgc) {
-    // the neighbours the momentum sum below sees
-    const auto sees = [&](std::size_t j, real rx, real rz) { return !dbc || side_sees(snx[j], snz[j], soff[j], rx, rz); };
+    // the neighbours the momentum sum below sees; by value, so that the matrix loop reads no pointer through
+    // the closure (which kept it from vectorising)
+    const auto sees = [dbc, snx, snz, soff](std::size_t j, real rx, real rz) { return !dbc || side_sees(snx[j], snz[j], soff[j], rx, rz); };
     KernelGradientCorrectionBonetLok1999::matrices(kernel, grid, p, xs, zs, fluid, sees, s.kgc_xx, s.kgc_xz, s.kgc_zz);
     if (s.share_with_ghosts) {
       s.share_with_ghosts(s.kgc_xx, s.kgc_xz);
@@ -142,7 +143,7 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
 #pragma omp simd reduction(+ : drho)
             for (std::size_t j = nb[r].begin; j < nb[r].end; ++j) {
               const real rx = xi - xs[j], rz = zi - zs[j];
-              const real r2 = std::max(rx * rx + rz * rz, tiny);
+              const real r2 = squared_distance(rx, rz, tiny);
               const real in = (r2 < supp2 && r2 > tiny && side_sees(nxi, nzi, offi, -rx, -rz)) ? fluid[j] : real(0);
               const real fac = in * kernel.fac_in(std::sqrt(r2) * kernel.inv_h);
               drho += mass[j] * fac * ((vxi - vx[j]) * rx + (vzi - vz[j]) * rz);
@@ -160,7 +161,7 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
 #pragma omp simd reduction(+ : ax, az, drho, xsx, xsz, gxx, gxz, gzx, gzz, px, pz, tx, tz) reduction(max : visc_max)
           for (std::size_t j = nb[r].begin; j < nb[r].end; ++j) {  // size_t: a plain induction for the vectoriser
             const real rx = xi - xs[j], rz = zi - zs[j];
-            const real r2 = std::max(rx * rx + rz * rz, tiny);
+            const real r2 = squared_distance(rx, rz, tiny);
             // i on j's side of a two-sided wall's mid-plane (fluid j: always). dbc: a wall particle acts only on
             // its side's fluid; adami2012: on both, with the pressure of the side i is on.
             const bool near = side_sees(snx[j], snz[j], soff[j], rx, rz);

@@ -18,6 +18,7 @@
 
 #include "sph/core/cell_grid.hpp"
 #include "sph/core/particles.hpp"
+#include "sph/physics/pair.hpp"
 
 namespace sph {
 
@@ -53,7 +54,7 @@ struct KernelGradientCorrectionBonetLok1999 {
     for (std::size_t i = 0; i < n; ++i) volume[i] = p.mass[i] / p.rho[i];
     const real* __restrict vol = volume.data();
     const int cx0 = grid.column_begin(), cx1 = grid.column_end(), ncz = grid.ncz();
-#pragma omp parallel for schedule(dynamic, 4)
+#pragma omp parallel for schedule(dynamic, 4) firstprivate(sees)
     for (int cx = cx0; cx < cx1; ++cx)
       for (int cz = 0; cz < ncz; ++cz) {
         CellRange nb[3];
@@ -66,7 +67,7 @@ struct KernelGradientCorrectionBonetLok1999 {
 #pragma omp simd reduction(+ : mxx, mxz, mzz)
             for (std::size_t j = nb[r].begin; j < nb[r].end; ++j) {
               const real rx = xi - xs[j], rz = zi - zs[j];
-              const real r2 = std::max(rx * rx + rz * rz, tiny);
+              const real r2 = squared_distance(rx, rz, tiny);
               const real in = (r2 < supp2 && r2 > tiny && sees(j, rx, rz)) ? vol[j] : real(0);
               const real vf = in * kernel.fac_in(std::sqrt(r2) * kernel.inv_h);
               // r_ji (x) grad_i W_ij = -r_ij (x) r_ij fac: symmetric.

@@ -13,4 +13,12 @@ struct Pair {
   real c_i, c_j;      // sound speeds
 };
 
+// r^2 kept off zero for a particle paired with itself. By value, not std::max's reference: in the pair loop
+// with the gradient correction the reference became a masked load from a per-lane temporary, which GCC 12
+// cannot vectorise, and the whole loop ran scalar.
+inline real squared_distance(real rx, real rz, real tiny) {
+  const real r2 = rx * rx + rz * rz;
+  return r2 > tiny ? r2 : tiny;
+}
+
 }  // namespace sph
