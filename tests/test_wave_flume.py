@@ -85,3 +85,21 @@ def test_absorbing_paddle_facing_a_wall(tmp_path: Path) -> None:
     assert c.re_reflection < 0.2, c                   # coarse tolerance; full criterion 10 %
     assert abs(c.paddle_mean_over_stroke) < 0.05, c   # the full criterion
     assert abs(c.mean_level_change) < 0.005 * DEPTH, c  # the full criterion
+
+
+@pytest.mark.parametrize("free_over_bound", [0.0, 0.05])
+def test_free_second_harmonic_separated_from_a_decaying_wave(free_over_bound: float) -> None:
+    # Six gauges 0.5 L apart, as the flume's. The first harmonic loses 9 % over 3 L and runs at 1.02 k (what
+    # the SPH wave does); the bound part follows it (Stokes: proportional to A1^2), the free part travels with k2.
+    omega = 2 * np.pi / T
+    k, k2 = float(wavenumber(omega, DEPTH)), float(wavenumber(2 * omega, DEPTH))
+    L = 2 * np.pi / k
+    xs = L * np.arange(0.5, 3.01, 0.5)
+    first = 1.0 * np.exp(-np.log(1 / 0.91) / (3 * L) * xs) * np.exp(-1.02j * k * xs)
+    bound = 0.1 * np.exp(0.3j)
+    second = bound * (first / np.mean(np.abs(first))) ** 2 + free_over_bound * abs(bound) * np.exp(1.1j - 1j * k2 * xs)
+    (b, f), residual = wave_flume.separate_second_harmonic(xs, first, second, k2)
+    assert abs(abs(f) / abs(b) - free_over_bound) < 1e-6
+    assert abs(b - bound) < 1e-6 and np.max(np.abs(residual)) < 1e-9
+    # (A bound part of constant amplitude at exactly 2 k, the earlier model, reads 0.029 of the bound as free
+    # here when there is none, and 0.057 for 0.05.)
