@@ -139,14 +139,18 @@ def test_checkpoint_on_two_ranks_restarts_on_one_and_on_two(dam: dict[str, Path]
     np.testing.assert_array_equal(gauges(b)["surge_front"]["value"], gauges(dam["two"])["surge_front"]["value"])
 
 
-@pytest.mark.parametrize("diffusion, boundary", [("none", "dbc"), ("antuono2010", "dbc"), ("antuono2010", "adami2012")])
-def test_wave_flume_on_two_ranks_matches_one_rank(tmp_path: Path, diffusion: str, boundary: str) -> None:
+@pytest.mark.parametrize("diffusion, boundary, correction", [("none", "dbc", "none"), ("antuono2010", "dbc", "none"),
+                                                            ("antuono2010", "adami2012", "none"),
+                                                            ("antuono2010", "dbc", "bonet_lok1999")])
+def test_wave_flume_on_two_ranks_matches_one_rank(tmp_path: Path, diffusion: str, boundary: str, correction: str) -> None:
     # The piston's absorption gauge is read on the rank owning its x and shared, so every rank moves
     # the paddle alike; the elevation gauges are read on their owners. Antuono's delta-SPH reads the
-    # renormalised density gradient of ghosts, and Adami's wall pressure the walls' density, which their
-    # owners compute and send (a ghost's own neighbourhood is cut at the halo's rim).
+    # renormalised density gradient of ghosts, Adami's wall pressure the walls' density and the gradient
+    # correction the ghosts' matrices B, which their owners compute and send (a ghost's own neighbourhood is
+    # cut at the halo's rim).
     one, two = tmp_path / "one", tmp_path / "two"
-    args = [*FLUME, f"physics.density_diffusion={diffusion}", f"physics.boundary={boundary}"]
+    args = [*FLUME, f"physics.density_diffusion={diffusion}", f"physics.boundary={boundary}",
+            f"physics.gradient_correction={correction}"]
     run_sph(SCENES / "wave_flume.toml", one, args, threads=1, ranks=1)
     run_sph(SCENES / "wave_flume.toml", two, args, threads=1, ranks=2)
     s1, s2 = summary(one), summary(two)
