@@ -153,7 +153,7 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
           continue;
         }
         const real tensile_i = K::tensile_correction ? tensile_factor(pi2) : real(0);
-        // kgc: the pressure term's sums sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) grad_i W_ij, and with B_j grad_i W_ij
+        // kgc: the pressure term's sums sum_j m_j P_i/rho_i^2 grad_i W_ij and sum_j m_j P_j/rho_j^2 B_j grad_i W_ij
         real px = 0, pz = 0, tx = 0, tz = 0;
         for (int r = 0; r < nr; ++r) {
           // Every candidate of the range is computed and pairs outside the support are masked to zero,
@@ -178,15 +178,23 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
               pij += (tensile_i + tensile_factor(pj2)) * f2 * f2;
             }
             real vax = 0, vaz = 0;
+            const real pressure_ij = pij;
             visc.pair(pr, pij, vax, vaz);
             if constexpr (Kgc) {
-              ax += vax;
-              az += vaz;
-              const real mp = pr.m_j * pij;
-              px += mp * gx;
-              pz += mp * gz;
-              tx += mp * (kxx[j] * gx + kxz[j] * gz);
-              tz += mp * (kxz[j] * gx + kzz[j] * gz);
+              // Each particle's pressure through its own B; what artificial viscosity added to pij (Pi_ij,
+              // symmetric) stays uncorrected, which keeps the pair force antisymmetric.
+              real own_j = pj2;
+              if constexpr (K::tensile_correction) {
+                const real f = kernel.w_in(q) / w_dp, f2 = f * f;
+                own_j += tensile_factor(pj2) * f2 * f2;
+              }
+              ax += vax - pr.m_j * (pij - pressure_ij) * gx;
+              az += vaz - pr.m_j * (pij - pressure_ij) * gz;
+              const real mi = pr.m_j * (pressure_ij - own_j), mj = pr.m_j * own_j;
+              px += mi * gx;
+              pz += mi * gz;
+              tx += mj * (kxx[j] * gx + kxz[j] * gz);
+              tz += mj * (kxz[j] * gx + kzz[j] * gz);
             } else {
               ax += vax - pr.m_j * pij * gx;
               az += vaz - pr.m_j * pij * gz;
@@ -213,9 +221,9 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
           }
         }
         if constexpr (Kgc) {
-          // (B_i + B_j)/2 grad W: B_i applied once to the plain sum here rather than in every pair
-          ax -= 0.5f * (kxx[i] * px + kxz[i] * pz + tx);
-          az -= 0.5f * (kxz[i] * px + kzz[i] * pz + tz);
+          // B_i applied once to i's part of the sum here rather than in every pair
+          ax -= kxx[i] * px + kxz[i] * pz + tx;
+          az -= kxz[i] * px + kzz[i] * pz + tz;
         }
         ax += opt.gx;
         az += opt.gz;

@@ -1,12 +1,15 @@
 #pragma once
-// Kernel gradient correction of Bonet & Lok (1999) for the pressure gradient:
-//   grad_i W_ij  ->  (B_i + B_j)/2 grad_i W_ij,   B_i = M_i^-1,   M_i = sum_j V_j r_ji (x) grad_i W_ij,
+// Kernel gradient correction of Bonet & Lok (1999) for the pressure gradient: each particle's pressure acts
+// through its own corrected gradient,
+//   (P_i/rho_i^2 + P_j/rho_j^2) grad_i W_ij  ->  (P_i/rho_i^2 B_i + P_j/rho_j^2 B_j) grad_i W_ij,
+//   B_i = M_i^-1,   M_i = sum_j V_j r_ji (x) grad_i W_ij,
 // over the neighbours the momentum sum sees (fluid and boundary, V_j = m_j/rho_j). With B = M^-1 the
 // gradient of a linear field is exact on any particle arrangement; the plain SPH gradient is not, and its
 // error (spurious vorticity, Colagrossi et al. 2013) is what damps a standing or travelling wave: measured
 // here on a sloshing tank (README, wave damping) at about 6 % of the amplitude per period with laminar or
-// laminar + SPS viscosity, Verlet or symplectic, any delta. The average of the two particles' matrices keeps
-// the pair force antisymmetric, so momentum is conserved.
+// laminar + SPS viscosity, Verlet or symplectic, any delta. The pair force stays antisymmetric, so momentum
+// is conserved (artificial viscosity's Pi_ij, symmetric, is left uncorrected for that). (The average (B_i + B_j)/2 under the plain sum, the first form, has cross terms P_i B_j: with
+// it still water did not calm, its kinetic energy grew again after 40 s; README.)
 // Where the support is cut (the free surface, a splash) M is near singular and M^-1 unbounded: B is blended
 // towards the identity by d = det M (the weighting of SPHinXsys' weighted kernel gradient correction),
 //   B = (d^2 M^-1 + a I) / (d^2 + a),  a = 0.3,
