@@ -173,9 +173,11 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
             const real gx = pr.fac * rx, gz = pr.fac * rz;
             drho += pr.m_j * (pr.dvx * gx + pr.dvz * gz);
             real pij = pi2 + pj2;
+            real own_j = pj2;  // j's share of pij (kgc only)
             if constexpr (K::tensile_correction) {
               const real f = kernel.w_in(q) / w_dp, f2 = f * f;
               pij += (tensile_i + tensile_factor(pj2)) * f2 * f2;
+              if constexpr (Kgc) own_j += tensile_factor(pj2) * f2 * f2;
             }
             real vax = 0, vaz = 0;
             const real pressure_ij = pij;
@@ -183,13 +185,9 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
             if constexpr (Kgc) {
               // Each particle's pressure through its own B; what artificial viscosity added to pij (Pi_ij,
               // symmetric) stays uncorrected, which keeps the pair force antisymmetric.
-              real own_j = pj2;
-              if constexpr (K::tensile_correction) {
-                const real f = kernel.w_in(q) / w_dp, f2 = f * f;
-                own_j += tensile_factor(pj2) * f2 * f2;
-              }
-              ax += vax - pr.m_j * (pij - pressure_ij) * gx;
-              az += vaz - pr.m_j * (pij - pressure_ij) * gz;
+              const real viscous_ij = pij - pressure_ij;
+              ax += vax - pr.m_j * viscous_ij * gx;
+              az += vaz - pr.m_j * viscous_ij * gz;
               const real mi = pr.m_j * (pressure_ij - own_j), mj = pr.m_j * own_j;
               px += mi * gx;
               pz += mi * gz;

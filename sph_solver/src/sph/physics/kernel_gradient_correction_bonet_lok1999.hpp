@@ -8,14 +8,14 @@
 // error (spurious vorticity, Colagrossi et al. 2013) is what damps a standing or travelling wave: measured
 // here on a sloshing tank (README, wave damping) at about 6 % of the amplitude per period with laminar or
 // laminar + SPS viscosity, Verlet or symplectic, any delta. The pair force stays antisymmetric, so momentum
-// is conserved (artificial viscosity's Pi_ij, symmetric, is left uncorrected for that). (The average (B_i + B_j)/2 under the plain sum, the first form, has cross terms P_i B_j: with
-// it still water did not calm, its kinetic energy grew again after 40 s; README.)
+// is conserved (artificial viscosity's Pi_ij, symmetric, is left uncorrected for that). The first form, the
+// plain sum under (B_i + B_j)/2, has cross terms P_i B_j: with it still water did not calm, its kinetic
+// energy grew again after 40 s (README).
 // Where the support is cut (the free surface, a splash) M is near singular and M^-1 unbounded: B is blended
 // towards the identity by d = det M (the weighting of SPHinXsys' weighted kernel gradient correction),
 //   B = (d^2 M^-1 + a I) / (d^2 + a),  a = 0.3,
 // so that a full support gets nearly the whole correction and a particle alone none. Boundary particles keep
 // the identity.
-#include <algorithm>
 #include <cmath>
 #include <vector>
 
