@@ -40,12 +40,13 @@ def test_flume_generates_the_target_wave_near_the_paddle(flume_run: Path) -> Non
         x = float(g.attrs["position"][0])
         t, eta = g["t"][:], g["value"][:]
     fit = fit_harmonics(t, eta, T, window=(2 * T + x / 6.5, t[-1]))
-    # Coarse tolerance: measured -3.1 % at H/dp = 4 (generation and decay up to 0.5 L); full criterion +-5 %.
+    # Coarse tolerance: measured -0.4 % at H/dp = 4 (generation and decay up to 0.5 L; -3.1 % without the
+    # scene's gradient correction); full criterion +-5 %.
     assert 0.9 * H < fit.height < 1.05 * H, fit.height
     # Phase against linear theory, eta = H/2 cos(wt - kx): the paddle's wave arrives on time.
     k = float(wavenumber(2 * np.pi / T, DEPTH))
     lag = np.degrees(fit.phases[0] - k * x)
-    assert abs((lag + 180) % 360 - 180) < 20, lag  # measured -2.9 degrees
+    assert abs((lag + 180) % 360 - 180) < 20, lag  # measured -2.7 degrees
 
 
 def test_flume_paddle_stays_centred_and_absorbs_quietly(flume_run: Path) -> None:
@@ -54,7 +55,7 @@ def test_flume_paddle_stays_centred_and_absorbs_quietly(flume_run: Path) -> None
         assert p.attrs["kind"] == "paddle"
         x, corr, u = p["value"][:], p["correction"][:], p["velocity"][:]
     stroke = 1.9464  # Biesel, T = 7 s, h = 10 m
-    # Measured at H/dp = 4: mean +0.6 % of the stroke, correction rms 3.8 % of the largest paddle speed.
+    # Measured at H/dp = 4: mean -0.1 % of the stroke, correction rms 3.8 % of the largest paddle speed.
     assert abs(np.mean(x)) < 0.05 * stroke  # the full criterion (wave_reflection)
     assert np.sqrt(np.mean(corr**2)) < 0.1 * np.max(np.abs(u))  # absorption trims, it does not drive
 
@@ -83,10 +84,11 @@ def test_absorbing_paddle_facing_a_wall(tmp_path: Path) -> None:
                                 gauges=["eta_a", "eta_b", "eta_c"], reflector_x=wave_reflection.reflector_x(scene),
                                 last_periods=4)
     assert c.particles_lost == 0
-    # Measured here at H/dp = 4 with the exact linear absorber: re-reflection 0.021 (0.064 against the target
-    # wave, which counts the SPH wave's own 2 % and 4 degrees lost on the way to the gauges), wall reflection
-    # 0.94 (includes the wave's decay over 3 L of travel), paddle mean +1.4 % of the stroke, mean level at the
-    # gauges +0.040 m (0.40 % of the depth). The long-wave absorber re-reflected 0.19 here (0.14 against the
+    # Measured here at H/dp = 4 with the exact linear absorber and the gradient correction: re-reflection 0.035
+    # (0.057 against the target wave, which also counts what the SPH wave loses on the way to the gauges), wall
+    # reflection 1.02, paddle mean +1.1 % of the stroke, mean level at the gauges +0.048 m (0.48 % of the depth:
+    # close to the limit; +0.040 m without the correction, which re-reflected 0.021 and read a wall reflection of
+    # 0.94, the wave's decay over 3 L of travel). The long-wave absorber re-reflected 0.19 here (0.14 against the
     # target; linear theory of its loop with the gauge 3.4 m out: 0.20).
     assert c.wall_reflection > 0.8, c                 # the wall really reflects
     assert c.re_reflection < 0.05, c                  # the full criterion is 10 %

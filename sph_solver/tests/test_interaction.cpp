@@ -436,3 +436,78 @@ TEST(KernelGradientCorrection, MakesTheGradientOfALinearFieldExactInADisorderedC
   EXPECT_GT(plain, 0.05 * std::hypot(gfx, gfz));   // the disorder's error is there to correct
   EXPECT_LT(corrected, 0.3 * plain);
 }
+
+namespace {
+
+// A block of nx x nz fluid particles on the lattice, moving at (1, 0) m/s, Wendland C2 at h = 1.7 dp.
+Cloud lattice_block(int nx, int nz, real shifting) {
+  Cloud c;
+  c.opt.kernel = KernelKind::WendlandC2; c.opt.viscosity = ViscosityKind::Laminar; c.opt.shifting = shifting;
+  c.opt.dp = 0.02f; c.opt.h = 1.7f * c.opt.dp;
+  c.opt.eos = TaitEOS(1000, 30, 7);
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < nz; ++j) c.p.push((i + 0.5) * c.opt.dp, (j + 0.5) * c.opt.dp, 0.4f, 1000, Kind::Fluid);
+  for (std::size_t i = 0; i < c.p.size(); ++i) c.p.vx[i] = 1;
+  c.grid = CellGrid(-0.1, -0.1, nx * c.opt.dp + 0.1, nz * c.opt.dp + 0.1, 2 * c.opt.h);
+  std::vector<LostParticle> lost;
+  c.grid.sort(c.p, lost);
+  return c;
+}
+
+Derivatives evaluate_advecting(Cloud& c) {
+  Derivatives d;
+  PairScratch s;
+  d.resize(c.p.size(), c.opt.advects(), false);
+  select_force_function(c.opt)(c.opt, c.grid, c.p, s, d);
+  return d;
+}
+
+std::size_t nearest(const ParticleStore& p, double x, double z) {
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < p.size(); ++i)
+    if (std::hypot(p.x[i] - x, p.z[i] - z) < std::hypot(p.x[best] - x, p.z[best] - z)) best = i;
+  return best;
+}
+
+}  // namespace
+
+TEST(ParticleShifting, LeavesALatticeAloneAndPushesADisplacedParticleBack) {
+  Cloud c = lattice_block(30, 20, 2);
+  const real dp = c.opt.dp, h = c.opt.h;
+  const std::size_t centre = nearest(c.p, 15 * dp, 10 * dp), top = nearest(c.p, 15 * dp, 19.5 * dp);
+  Derivatives d = evaluate_advecting(c);
+  ASSERT_EQ(d.advect_x.size(), c.p.size());
+  EXPECT_LT(std::hypot(d.advect_x[centre], d.advect_z[centre]), 1e-4);  // regular: nothing to shift
+  // The free surface's own concentration jump is not disorder: the top row stays where the flow takes it.
+  EXPECT_EQ(d.advect_x[top], 0);
+  EXPECT_EQ(d.advect_z[top], 0);
+
+  // Moved 0.2 dp towards its right-hand neighbour, it is shifted back at a speed of order A h |u| 0.2 dp / h^2.
+  const double x0 = c.p.x[centre];
+  c = lattice_block(30, 20, 2);
+  const std::size_t moved = nearest(c.p, x0, 10 * dp);
+  c.p.x[moved] += 0.2 * dp;
+  d = evaluate_advecting(c);
+  EXPECT_LT(d.advect_x[moved], -0.05 * 2 * h * 0.2 * dp / (h * h));
+  EXPECT_LT(std::abs(d.advect_z[moved]), 1e-3 * std::abs(d.advect_x[moved]));
+}
+
+TEST(ParticleShifting, MovesTheRowUnderTheSurfaceOnlyAlongIt) {
+  // One row under the surface the concentration falls off upwards (grad C h = 0.19 here): shifted along it,
+  // that row would be pushed up into the surface at 0.37 |u| with A = 2. It is shifted only along the surface.
+  Cloud c = lattice_block(30, 20, 2);
+  const real dp = c.opt.dp;
+  const std::size_t under = nearest(c.p, 15 * dp, 18.5 * dp);
+  Derivatives d = evaluate_advecting(c);
+  EXPECT_LT(std::hypot(d.advect_x[under], d.advect_z[under]), 1e-4);
+  c.p.x[under] += 0.2 * dp;
+  d = evaluate_advecting(c);
+  EXPECT_LT(d.advect_x[under], -0.01);
+  EXPECT_LT(std::abs(d.advect_z[under]), 0.05 * std::abs(d.advect_x[under]));
+}
+
+TEST(ParticleShifting, AllocatesNothingWhenOff) {
+  Cloud c = lattice_block(10, 10, 0);
+  EXPECT_FALSE(c.opt.advects());
+  EXPECT_TRUE(evaluate_advecting(c).advect_x.empty());
+}

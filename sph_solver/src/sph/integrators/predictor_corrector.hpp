@@ -14,7 +14,7 @@ class PredictorCorrector final : public Integrator {
     const real half = static_cast<real>(0.5 * dt);
     auto half_step = [&](bool first) {
       const Derivatives& d = s.d;
-      const bool xsph = !d.xsph_x.empty();
+      const bool advect = !d.advect_x.empty();
 #pragma omp parallel for schedule(static)
       for (std::size_t i = 0; i < p.size(); ++i) {
         if (first) {
@@ -26,8 +26,8 @@ class PredictorCorrector final : public Integrator {
         if (p.kind[i] != Kind::Fluid) continue;
         p.vx[i] = p.vx0[i] + half * d.ax[i];
         p.vz[i] = p.vz0[i] + half * d.az[i];
-        const real ux = (first ? p.vx0[i] : p.vx[i]) + (xsph ? d.xsph_x[i] : 0);
-        const real uz = (first ? p.vz0[i] : p.vz[i]) + (xsph ? d.xsph_z[i] : 0);
+        const real ux = (first ? p.vx0[i] : p.vx[i]) + (advect ? d.advect_x[i] : 0);
+        const real uz = (first ? p.vz0[i] : p.vz[i]) + (advect ? d.advect_z[i] : 0);
         p.x[i] = p.x0[i] + half * ux;
         p.z[i] = p.z0[i] + half * uz;
       }

@@ -16,7 +16,7 @@ class Symplectic final : public Integrator {
     const real half = static_cast<real>(0.5 * dt);
     {
       const Derivatives& d = s.d;
-      const bool xsph = !d.xsph_x.empty();
+      const bool advect = !d.advect_x.empty();
 #pragma omp parallel for schedule(static)
       for (std::size_t i = 0; i < p.size(); ++i) {
         p.rho0[i] = p.rho[i];
@@ -26,8 +26,8 @@ class Symplectic final : public Integrator {
         p.vx0[i] = p.vx[i];
         p.vz0[i] = p.vz[i];
         if (p.kind[i] != Kind::Fluid) continue;
-        p.x[i] += half * (p.vx[i] + (xsph ? d.xsph_x[i] : 0));
-        p.z[i] += half * (p.vz[i] + (xsph ? d.xsph_z[i] : 0));
+        p.x[i] += half * (p.vx[i] + (advect ? d.advect_x[i] : 0));
+        p.z[i] += half * (p.vz[i] + (advect ? d.advect_z[i] : 0));
         p.vx[i] += half * d.ax[i];
         p.vz[i] += half * d.az[i];
       }
@@ -37,7 +37,7 @@ class Symplectic final : public Integrator {
     s.evaluate();
     {
       const Derivatives& d = s.d;
-      const bool xsph = !d.xsph_x.empty();
+      const bool advect = !d.advect_x.empty();
       const real rdt = static_cast<real>(dt);
 #pragma omp parallel for schedule(static)
       for (std::size_t i = 0; i < p.size(); ++i) {
@@ -46,8 +46,8 @@ class Symplectic final : public Integrator {
         if (p.kind[i] != Kind::Fluid) continue;
         p.vx[i] = p.vx0[i] + rdt * d.ax[i];
         p.vz[i] = p.vz0[i] + rdt * d.az[i];
-        p.x[i] = p.x0[i] + dt * 0.5 * (p.vx[i] + p.vx0[i] + (xsph ? 2 * d.xsph_x[i] : 0));
-        p.z[i] = p.z0[i] + dt * 0.5 * (p.vz[i] + p.vz0[i] + (xsph ? 2 * d.xsph_z[i] : 0));
+        p.x[i] = p.x0[i] + dt * 0.5 * (p.vx[i] + p.vx0[i] + (advect ? 2 * d.advect_x[i] : 0));
+        p.z[i] = p.z0[i] + dt * 0.5 * (p.vz[i] + p.vz0[i] + (advect ? 2 * d.advect_z[i] : 0));
       }
     }
     s.clamp_boundary_density();

@@ -17,14 +17,14 @@ class Verlet final : public Integrator {
     const Derivatives& d = s.d;
     const bool euler = (s.step + 1) % euler_every_ == 0;
     const real two_dt = static_cast<real>(euler ? dt : 2 * dt);
-    const bool xsph = !d.xsph_x.empty();
+    const bool advect = !d.advect_x.empty();
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < p.size(); ++i) {
       const real rho_base = euler ? p.rho[i] : p.rho0[i];
       p.rho0[i] = p.rho[i];
       p.rho[i] = rho_base + two_dt * d.drho[i];
       if (p.kind[i] != Kind::Fluid) continue;
-      const real ux = p.vx[i] + (xsph ? d.xsph_x[i] : 0), uz = p.vz[i] + (xsph ? d.xsph_z[i] : 0);
+      const real ux = p.vx[i] + (advect ? d.advect_x[i] : 0), uz = p.vz[i] + (advect ? d.advect_z[i] : 0);
       p.x[i] += dt * ux + 0.5 * dt * dt * d.ax[i];
       p.z[i] += dt * uz + 0.5 * dt * dt * d.az[i];
       const real vx_base = euler ? p.vx[i] : p.vx0[i], vz_base = euler ? p.vz[i] : p.vz0[i];

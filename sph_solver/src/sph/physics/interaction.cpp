@@ -9,13 +9,14 @@
 #include "sph/physics/density_diffusion_fourtakas2019.hpp"
 #include "sph/physics/kernel_gradient_correction_bonet_lok1999.hpp"
 #include "sph/physics/laminar_viscosity_lo_shao2002.hpp"
+#include "sph/physics/particle_shifting_sun2017.hpp"
 #include "sph/physics/sps_dalrymple_rogers2006.hpp"
 
 namespace sph {
 
-void Derivatives::resize(std::size_t n, bool xsph, bool sps) {
+void Derivatives::resize(std::size_t n, bool advect, bool sps) {
   ax.resize(n); az.resize(n); drho.resize(n);
-  xsph_x.resize(xsph ? n : 0); xsph_z.resize(xsph ? n : 0);
+  advect_x.resize(advect ? n : 0); advect_z.resize(advect ? n : 0);
   tau_xx.resize(sps ? n : 0); tau_xz.resize(sps ? n : 0); tau_zz.resize(sps ? n : 0);
 }
 
@@ -58,7 +59,7 @@ bool prepare(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStor
 // Monaghan's (2000) tensile-instability term's factor for a particle with P/rho^2 = p_rho2.
 inline real tensile_factor(real p_rho2) { return p_rho2 * (p_rho2 > 0 ? 0.01f : -0.2f); }
 
-template <class K, class V, class D, bool Xsph, bool Kgc>
+template <class K, class V, class D, bool Xsph, bool Shift, bool Kgc>
 void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p, PairScratch& s,
               Derivatives& d) {
   const bool far_values = prepare(opt, grid, p, s);
@@ -68,6 +69,15 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
   const real dc = opt.delta * h * c0;
   const real w_dp = kernel.w(opt.dp / h);
   const bool dbc = opt.boundary == BoundaryKind::Dbc;
+  ParticleShiftingSun2017 shift{};
+  if constexpr (Shift) {
+    // U: the largest fluid speed (on several MPI ranks, among the particles this rank holds)
+    real u2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : u2)
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.kind[i] == Kind::Fluid) u2 = std::max(u2, p.vx[i] * p.vx[i] + p.vz[i] * p.vz[i]);
+    shift = {opt.shifting * h * std::sqrt(u2), 1 / w_dp};
+  }
 
   V visc{};
   if constexpr (std::is_same_v<V, ArtificialViscosityMonaghan1992>) visc = {opt.alpha, h, eta2};
@@ -135,6 +145,7 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
         const real xi = xs[i], zi = zs[i], vxi = vx[i], vzi = vz[i], rhoi = rho[i], pi2 = prho2[i], ci = cs[i];
         real ax = 0, az = 0, drho = 0, visc_max = 0, xsx = 0, xsz = 0;
         real gxx = 0, gxz = 0, gzx = 0, gzz = 0;  // velocity gradient du/dx, du/dz, dw/dx, dw/dz
+        real cgx = 0, cgz = 0, acx = 0, acz = 0, divr = 0;  // shifting: grad C, G, div r
         if (!fluid[i]) {
           // Boundary particle, no force. Dynamic boundary: density from continuity with the fluid around it (on
           // its side of a two-sided wall); adami2012: none, its density was set from the fluid's before this pass.
@@ -158,7 +169,7 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
         for (int r = 0; r < nr; ++r) {
           // Every candidate of the range is computed and pairs outside the support are masked to zero,
           // so that this loop runs in SIMD lanes.
-#pragma omp simd reduction(+ : ax, az, drho, xsx, xsz, gxx, gxz, gzx, gzz, px, pz, tx, tz) reduction(max : visc_max)
+#pragma omp simd reduction(+ : ax, az, drho, xsx, xsz, gxx, gxz, gzx, gzz, px, pz, tx, tz, cgx, cgz, acx, acz, divr) reduction(max : visc_max)
           for (std::size_t j = nb[r].begin; j < nb[r].end; ++j) {  // size_t: a plain induction for the vectoriser
             const real rx = xi - xs[j], rz = zi - zs[j];
             const real r2 = squared_distance(rx, rz, tiny);
@@ -211,6 +222,7 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
               ax += pr.m_j * (txx * gx + txz * gz);
               az += pr.m_j * (txz * gx + tzz * gz);
             }
+            if constexpr (Shift) shift.pair(pr.m_j / pr.rho_j, in * kernel.w_in(q), gx, gz, pr.fac * r2, cgx, cgz, acx, acz, divr);
             if constexpr (Xsph) {
               const real wm = in * fluid[j] * pr.m_j * kernel.w_in(q) / (0.5f * (rhoi + pr.rho_j));
               xsx -= wm * pr.dvx;
@@ -226,7 +238,16 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
         ax += opt.gx;
         az += opt.gz;
         d.ax[i] = ax; d.az[i] = az; d.drho[i] = drho;
-        if constexpr (Xsph) { d.xsph_x[i] = opt.xsph_eps * xsx; d.xsph_z[i] = opt.xsph_eps * xsz; }
+        if constexpr (Xsph || Shift) {
+          real ux = 0, uz = 0;
+          if constexpr (Xsph) { ux = opt.xsph_eps * xsx; uz = opt.xsph_eps * xsz; }
+          if constexpr (Shift) {
+            real sx, sz;
+            shift.velocity({cgx, cgz, acx, acz, divr}, sx, sz);
+            ux += sx; uz += sz;
+          }
+          d.advect_x[i] = ux; d.advect_z[i] = uz;
+        }
         if constexpr (V::sps) {
           const auto t = visc.stress(rhoi, gxx, gxz, gzx, gzz);
           d.tau_xx[i] = t.xx; d.tau_xz[i] = t.xz; d.tau_zz[i] = t.zz;
@@ -246,32 +267,37 @@ void interact(const PhysicsOptions& opt, const CellGrid& grid, const ParticleSto
   d.dt_cv = dt_cv;
 }
 
+template <class K, class V, class D, bool Xsph, bool Shift>
+ForceFunction pick_gradient(bool kgc) {
+  return kgc ? &interact<K, V, D, Xsph, Shift, true> : &interact<K, V, D, Xsph, Shift, false>;
+}
+
 template <class K, class V, class D>
-ForceFunction pick_xsph(bool xsph, bool kgc) {
-  if (kgc) return xsph ? &interact<K, V, D, true, true> : &interact<K, V, D, false, true>;
-  return xsph ? &interact<K, V, D, true, false> : &interact<K, V, D, false, false>;
+ForceFunction pick_advection(bool xsph, bool shift, bool kgc) {
+  if (shift) return xsph ? pick_gradient<K, V, D, true, true>(kgc) : pick_gradient<K, V, D, false, true>(kgc);
+  return xsph ? pick_gradient<K, V, D, true, false>(kgc) : pick_gradient<K, V, D, false, false>(kgc);
 }
 
 template <class K, class V>
-ForceFunction pick_diffusion(DiffusionKind d, bool xsph, bool kgc) {
+ForceFunction pick_diffusion(DiffusionKind d, bool xsph, bool shift, bool kgc) {
   switch (d) {
-    case DiffusionKind::Molteni2009: return pick_xsph<K, V, DeltaSphMolteni2009>(xsph, kgc);
-    case DiffusionKind::Fourtakas2019: return pick_xsph<K, V, DensityDiffusionFourtakas2019>(xsph, kgc);
-    case DiffusionKind::Antuono2010: return pick_xsph<K, V, DeltaSphAntuono2010>(xsph, kgc);
+    case DiffusionKind::Molteni2009: return pick_advection<K, V, DeltaSphMolteni2009>(xsph, shift, kgc);
+    case DiffusionKind::Fourtakas2019: return pick_advection<K, V, DensityDiffusionFourtakas2019>(xsph, shift, kgc);
+    case DiffusionKind::Antuono2010: return pick_advection<K, V, DeltaSphAntuono2010>(xsph, shift, kgc);
     case DiffusionKind::None: break;
   }
-  return pick_xsph<K, V, NoDensityDiffusion>(xsph, kgc);
+  return pick_advection<K, V, NoDensityDiffusion>(xsph, shift, kgc);
 }
 
 template <class K>
 ForceFunction pick_viscosity(const PhysicsOptions& o) {
-  const bool xsph = o.xsph_eps > 0, kgc = o.gradient_correction == GradientCorrection::BonetLok1999;
+  const bool xsph = o.xsph_eps > 0, shift = o.shifting > 0, kgc = o.gradient_correction == GradientCorrection::BonetLok1999;
   switch (o.viscosity) {
-    case ViscosityKind::Laminar: return pick_diffusion<K, LaminarViscosityLoShao2002>(o.diffusion, xsph, kgc);
-    case ViscosityKind::LaminarSps: return pick_diffusion<K, SpsDalrympleRogers2006>(o.diffusion, xsph, kgc);
+    case ViscosityKind::Laminar: return pick_diffusion<K, LaminarViscosityLoShao2002>(o.diffusion, xsph, shift, kgc);
+    case ViscosityKind::LaminarSps: return pick_diffusion<K, SpsDalrympleRogers2006>(o.diffusion, xsph, shift, kgc);
     case ViscosityKind::Artificial: break;
   }
-  return pick_diffusion<K, ArtificialViscosityMonaghan1992>(o.diffusion, xsph, kgc);
+  return pick_diffusion<K, ArtificialViscosityMonaghan1992>(o.diffusion, xsph, shift, kgc);
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 #pragma once
-// The particle-interaction pass: continuity, momentum, viscosity, density diffusion, XSPH and the SPS
-// velocity gradient, in one sweep over neighbour pairs. The physics choices are template parameters
+// The particle-interaction pass: continuity, momentum, viscosity, density diffusion, XSPH, particle shifting
+// and the SPS velocity gradient, in one sweep over neighbour pairs. The physics choices are template parameters
 // of the pass, so a scene pays only for the terms it uses; select_force_function picks the instance.
 #include <functional>
 #include <vector>
@@ -37,18 +37,22 @@ struct PhysicsOptions {
   real sps_cs = 0.12f, sps_ci = 0.0066f;
   real delta = 0.1f;               // density diffusion coefficient
   real xsph_eps = 0;               // XSPH (Monaghan 1989); 0 = off
+  real shifting = 0;               // particle shifting's coefficient A (Sun et al. 2017); 0 = off
+  bool advects() const { return xsph_eps > 0 || shifting > 0; }
 };
 
 struct Derivatives {
   std::vector<real> ax, az, drho;
-  std::vector<real> xsph_x, xsph_z;            // XSPH velocity correction (only with xsph_eps > 0)
+  // What the position update adds to a particle's velocity, XSPH's correction and particle shifting's
+  // velocity (only with PhysicsOptions::advects())
+  std::vector<real> advect_x, advect_z;
   std::vector<real> tau_xx, tau_xz, tau_zz;    // SPS stress for the next evaluation
   real max_acc = 0;                            // largest fluid |a| (m/s^2) over [acc_begin, acc_end)
   // The particles max_acc covers: all of them, or on several MPI ranks the owned block (the ghosts'
   // one-sided sums are left out), set by State::evaluate.
   std::size_t acc_begin = 0, acc_end = static_cast<std::size_t>(-1);
   real dt_cv = 0;                              // min_i h / (c0 + max_j |h v_ij.r_ij / (r^2 + eta^2)|)
-  void resize(std::size_t n, bool xsph, bool sps);
+  void resize(std::size_t n, bool advect, bool sps);
 };
 
 // Per-evaluation float copies of what the pair loop reads, in cell order.

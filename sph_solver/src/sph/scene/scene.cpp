@@ -425,6 +425,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
   po.delta = static_cast<real>(ph.number("delta", 0.1, "(-)", 0, 1));
   po.boundary = ph.choice("boundary", "dbc", {"dbc", "adami2012"}) == "adami2012" ? BoundaryKind::Adami2012 : BoundaryKind::Dbc;
   po.xsph_eps = static_cast<real>(ph.number("xsph", 0.0, "(-)", 0, 1));
+  po.shifting = static_cast<real>(ph.number("shifting", 0.0, "(-)", 0, 10));
   po.gradient_correction = ph.choice("gradient_correction", "none", {"none", "bonet_lok1999"}) == "bonet_lok1999"
                                ? GradientCorrection::BonetLok1999
                                : GradientCorrection::None;

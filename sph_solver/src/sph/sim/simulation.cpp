@@ -134,7 +134,7 @@ void Simulation::split(bool with_derivatives, const std::vector<int>& stored_cut
   state_.p.permute(mine);
   if (with_derivatives) {
     Derivatives& d = state_.d;
-    for (std::vector<real>* v : {&d.ax, &d.az, &d.drho, &d.xsph_x, &d.xsph_z}) {
+    for (std::vector<real>* v : {&d.ax, &d.az, &d.drho, &d.advect_x, &d.advect_z}) {
       if (v->empty()) continue;
       std::vector<real> kept(mine.size());
       for (std::size_t k = 0; k < mine.size(); ++k) kept[k] = (*v)[mine[k]];
@@ -167,13 +167,13 @@ ParticleStore Simulation::gather_particles(Derivatives* d) {
   }
   if (d) {
     const Derivatives& sd = state_.d;
-    const bool xsph = !sd.xsph_x.empty();
-    const int per = xsph ? 5 : 3;
+    const bool advect = !sd.advect_x.empty();
+    const int per = advect ? 5 : 3;
     std::vector<real> mine;
     mine.reserve(per * (e - b));
     for (std::size_t i = b; i < e; ++i) {
       mine.insert(mine.end(), {sd.ax[i], sd.az[i], sd.drho[i]});
-      if (xsph) mine.insert(mine.end(), {sd.xsph_x[i], sd.xsph_z[i]});
+      if (advect) mine.insert(mine.end(), {sd.advect_x[i], sd.advect_z[i]});
     }
     std::vector<char> bytes(mine.size() * sizeof(real));
     std::memcpy(bytes.data(), mine.data(), bytes.size());
@@ -181,10 +181,10 @@ ParticleStore Simulation::gather_particles(Derivatives* d) {
     std::vector<real> flat(got.size() / sizeof(real));
     std::memcpy(flat.data(), got.data(), got.size());
     const std::size_t n = flat.size() / per;
-    d->resize(n, xsph, false);
+    d->resize(n, advect, false);
     for (std::size_t i = 0; i < n; ++i) {
       d->ax[i] = flat[per * i]; d->az[i] = flat[per * i + 1]; d->drho[i] = flat[per * i + 2];
-      if (xsph) { d->xsph_x[i] = flat[per * i + 3]; d->xsph_z[i] = flat[per * i + 4]; }
+      if (advect) { d->advect_x[i] = flat[per * i + 3]; d->advect_z[i] = flat[per * i + 4]; }
     }
     d->max_acc = sd.max_acc;
     d->dt_cv = sd.dt_cv;
@@ -357,7 +357,7 @@ void Simulation::write_checkpoint() {
     // The derivatives of the stored state go too: recomputing them would use a later SPS stress.
     H5Group dg = f.group("derivatives");
     dg.write("ax", in_id_order(d.ax)); dg.write("az", in_id_order(d.az)); dg.write("drho", in_id_order(d.drho));
-    dg.write("xsph_x", in_id_order(d.xsph_x)); dg.write("xsph_z", in_id_order(d.xsph_z));
+    dg.write("advect_x", in_id_order(d.advect_x)); dg.write("advect_z", in_id_order(d.advect_z));
     dg.attr("max_acc", static_cast<double>(d.max_acc));
     dg.attr("dt_cv", static_cast<double>(d.dt_cv));
     std::vector<double> disp;
@@ -464,9 +464,9 @@ void Simulation::read_checkpoint() {
   const H5Group dg = f.open_group("derivatives");
   Derivatives& d = state_.d;
   d.ax = dg.read<real>("ax"); d.az = dg.read<real>("az"); d.drho = dg.read<real>("drho");
-  d.xsph_x = dg.read<real>("xsph_x"); d.xsph_z = dg.read<real>("xsph_z");
+  d.advect_x = dg.read<real>("advect_x"); d.advect_z = dg.read<real>("advect_z");
   if (!run_order.empty())
-    for (std::vector<real>* v : {&d.ax, &d.az, &d.drho, &d.xsph_x, &d.xsph_z}) {
+    for (std::vector<real>* v : {&d.ax, &d.az, &d.drho, &d.advect_x, &d.advect_z}) {
       if (v->empty()) continue;
       std::vector<real> w(run_order.size());
       for (std::size_t k = 0; k < w.size(); ++k) w[k] = (*v)[run_order[k]];

@@ -35,7 +35,7 @@ double Body::velocity(double t) const {
 void State::evaluate() {
   if (slabs) slabs->exchange(p, grid, lost);  // migration, cell sort and halo
   else grid.sort(p, lost);
-  d.resize(p.size(), physics.xsph_eps > 0, physics.viscosity == ViscosityKind::LaminarSps);
+  d.resize(p.size(), physics.advects(), physics.viscosity == ViscosityKind::LaminarSps);
   if (physics.boundary == BoundaryKind::Adami2012) {
     body_accel.assign(bodies.size(), Vec2{});
     for (std::size_t b = 1; b < bodies.size(); ++b) {
