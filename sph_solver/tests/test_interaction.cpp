@@ -56,7 +56,7 @@ Cloud random_cloud(KernelKind k, ViscosityKind v, DiffusionKind d, real xsph, un
 Derivatives evaluate(Cloud& c) {
   Derivatives d;
   PairScratch s;
-  d.resize(c.p.size(), c.opt.xsph_eps > 0, c.opt.viscosity == ViscosityKind::LaminarSps);
+  d.resize(c.p.size(), c.opt.advects(), c.opt.viscosity == ViscosityKind::LaminarSps);
   select_force_function(c.opt)(c.opt, c.grid, c.p, s, d);
   return d;
 }
@@ -454,14 +454,6 @@ Cloud lattice_block(int nx, int nz, real shifting) {
   return c;
 }
 
-Derivatives evaluate_advecting(Cloud& c) {
-  Derivatives d;
-  PairScratch s;
-  d.resize(c.p.size(), c.opt.advects(), false);
-  select_force_function(c.opt)(c.opt, c.grid, c.p, s, d);
-  return d;
-}
-
 std::size_t nearest(const ParticleStore& p, double x, double z) {
   std::size_t best = 0;
   for (std::size_t i = 1; i < p.size(); ++i)
@@ -475,7 +467,7 @@ TEST(ParticleShifting, LeavesALatticeAloneAndPushesADisplacedParticleBack) {
   Cloud c = lattice_block(30, 20, 2);
   const real dp = c.opt.dp, h = c.opt.h;
   const std::size_t centre = nearest(c.p, 15 * dp, 10 * dp), top = nearest(c.p, 15 * dp, 19.5 * dp);
-  Derivatives d = evaluate_advecting(c);
+  Derivatives d = evaluate(c);
   ASSERT_EQ(d.advect_x.size(), c.p.size());
   EXPECT_LT(std::hypot(d.advect_x[centre], d.advect_z[centre]), 1e-4);  // regular: nothing to shift
   // The free surface's own concentration jump is not disorder: the top row stays where the flow takes it.
@@ -487,7 +479,7 @@ TEST(ParticleShifting, LeavesALatticeAloneAndPushesADisplacedParticleBack) {
   c = lattice_block(30, 20, 2);
   const std::size_t moved = nearest(c.p, x0, 10 * dp);
   c.p.x[moved] += 0.2 * dp;
-  d = evaluate_advecting(c);
+  d = evaluate(c);
   EXPECT_LT(d.advect_x[moved], -0.05 * 2 * h * 0.2 * dp / (h * h));
   EXPECT_LT(std::abs(d.advect_z[moved]), 1e-3 * std::abs(d.advect_x[moved]));
 }
@@ -498,10 +490,10 @@ TEST(ParticleShifting, MovesTheRowUnderTheSurfaceOnlyAlongIt) {
   Cloud c = lattice_block(30, 20, 2);
   const real dp = c.opt.dp;
   const std::size_t under = nearest(c.p, 15 * dp, 18.5 * dp);
-  Derivatives d = evaluate_advecting(c);
+  Derivatives d = evaluate(c);
   EXPECT_LT(std::hypot(d.advect_x[under], d.advect_z[under]), 1e-4);
   c.p.x[under] += 0.2 * dp;
-  d = evaluate_advecting(c);
+  d = evaluate(c);
   EXPECT_LT(d.advect_x[under], -0.01);
   EXPECT_LT(std::abs(d.advect_z[under]), 0.05 * std::abs(d.advect_x[under]));
 }
@@ -509,5 +501,5 @@ TEST(ParticleShifting, MovesTheRowUnderTheSurfaceOnlyAlongIt) {
 TEST(ParticleShifting, AllocatesNothingWhenOff) {
   Cloud c = lattice_block(10, 10, 0);
   EXPECT_FALSE(c.opt.advects());
-  EXPECT_TRUE(evaluate_advecting(c).advect_x.empty());
+  EXPECT_TRUE(evaluate(c).advect_x.empty());
 }
