@@ -147,9 +147,11 @@ TEST(Wavemaker, EvanescentNearFieldOfAPiston) {
 }
 
 // A paddle with no target wave (the gauge reads only the excess) and no drift correction.
-PistonSpec absorbing_only(PistonSpec::Absorption kind, double period, double gauge_distance) {
+PistonSpec absorbing_only(PistonSpec::Absorption kind, double period, double gauge_distance,
+                          bool second_harmonic = true) {
   PistonSpec s = flume(PistonSpec::Theory::Biesel);
   s.absorption = kind;
+  s.absorb_second_harmonic = second_harmonic;
   s.period = period;
   s.gauge_distance = gauge_distance;
   s.height = 1e-9;
@@ -170,10 +172,12 @@ std::complex<double> wanted_gain(const PistonWavemaker& p) {
 // An elevation excess at the wave frequency is met by a paddle velocity -C times it, through the
 // band-pass (one-period high-pass, T/40 low-pass): for "long_wave" C = G, gain within 3 % (the band-pass
 // costs 1.8 %) and phase within 1 degree; for "linear" the band-pass is divided out: within 0.5 %, 0.5 degree.
-// With no target wave there is no near field of the target motion to expect at the gauge.
+// With no target wave there is no near field of the target motion to expect at the gauge. The notch at 2w
+// changes neither (with its partner at w/2 it passes w with gain 1, phase 0).
 TEST(Wavemaker, AbsorptionOpposesAnExcessElevation) {
+  for (const bool band : {true, false})
   for (const auto kind : {PistonSpec::Absorption::LongWave, PistonSpec::Absorption::Linear}) {
-    PistonWavemaker p(absorbing_only(kind, 4, 1.36));
+    PistonWavemaker p(absorbing_only(kind, 4, 1.36, band));
     EXPECT_NEAR(p.evanescent_gain(), 0.466780, 1e-6);
     const double w = 2 * M_PI / 4, dt = 1e-3;
     const std::complex<double> gain = wanted_gain(p);
@@ -197,11 +201,12 @@ TEST(Wavemaker, AbsorptionOpposesAnExcessElevation) {
 // paddle reflects and the waves its correction makes (progressive, d/c late, and evanescent). What leaves the
 // paddle, R cos(wt) + (m1/w) u_corr, against the incoming R: "linear" re-reflects nothing (< 0.5 %), and
 // "long_wave" what linear theory of the same loop says (0.31 at T = 4 s, d = 1.36 m; 0.20 at T = 7 s,
-// d = 3.4 m, the coarse flume's gauge).
+// d = 3.4 m, the coarse flume's gauge), with or without the notch at 2w.
 TEST(Wavemaker, AbsorbingPaddleReReflectsWhatLinearTheorySays) {
+  for (const bool band : {true, false})
   for (const auto kind : {PistonSpec::Absorption::LongWave, PistonSpec::Absorption::Linear}) {
     for (const auto [T, d] : {std::pair{4.0, 1.36}, std::pair{7.0, 3.4}, std::pair{9.0, 1.36}}) {
-      PistonWavemaker p(absorbing_only(kind, T, d));
+      PistonWavemaker p(absorbing_only(kind, T, d, band));
       const double w = 2 * M_PI / T, k = p.wavenumber(), m1 = p.m1(), E = p.evanescent_gain(), dt = 1e-3;
       const int n = static_cast<int>(std::lround(T / dt)), delay = static_cast<int>(std::lround(d / (w / k) / dt));
       // Linear theory of the loop with the band-pass's gain and phase at w.
@@ -274,6 +279,35 @@ TEST(Wavemaker, TheNearFieldOfTheSecondOrderStrokeNeedsNoCorrection) {
     }
     EXPECT_LT(worst, 1e-3) << static_cast<int>(kind);
   }
+}
+
+// The gauge reads a 2w excess the target does not have (20 mm, as the SPH surface's 2w near field at dp =
+// 0.2 m): absorbing 2w, the paddle answers it and its 2w stroke leaves Schaffer's target; with the notch the
+// stroke is the theory's (measured: 9.0 mm and 0.016 mm off), and the paddle still absorbs at w (above).
+TEST(Wavemaker, WithoutSecondHarmonicAbsorptionThe2wStrokeIsTheTheorys) {
+  double departure[2] = {0, 0};
+  for (const bool second_harmonic : {true, false}) {
+    PistonSpec s = flume(PistonSpec::Theory::Schaffer1996);
+    s.absorption = PistonSpec::Absorption::Linear;
+    s.absorb_second_harmonic = second_harmonic;
+    s.gauge_distance = 1.36;
+    s.drift_fraction = 1e6;
+    PistonSpec first_order = s;
+    first_order.theory = PistonSpec::Theory::Biesel;
+    PistonWavemaker p(s), target(s), biesel(first_order);
+    const double w = 2 * M_PI / s.period, dt = 1e-3;
+    double worst = 0, t = 0;
+    for (int i = 0; i < 60000; ++i, t += dt) {
+      const double x = p.position_at(t), x2 = target.target_position(t) - biesel.target_position(t), x1 = x - x2;
+      const double near = p.evanescent_gain() * x1 + p.evanescent_gain_2w() * x2;
+      const double excess = 0.02 * std::min(1.0, t / 14) * std::cos(2 * w * t + 0.7);
+      p.begin_step(t, dt, target.target_elevation(t, s.gauge_distance + x) + near + excess);
+      if (t > 42) worst = std::max(worst, std::abs(p.position_at(t) - target.target_position(t)));
+    }
+    departure[second_harmonic ? 0 : 1] = worst;
+  }
+  EXPECT_GT(departure[0], 3e-3);
+  EXPECT_LT(departure[1], 2e-4);
 }
 
 TEST(Wavemaker, AConstantGaugeOffsetDoesNotWalkThePaddle) {

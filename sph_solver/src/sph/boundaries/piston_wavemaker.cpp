@@ -12,6 +12,11 @@ namespace sph {
 
 namespace {
 constexpr double kPiD = 3.141592653589793;
+// Quality factor of the notches at 2w and w/2: their phases at w are -+atan(2/(3Q)), their gain there
+// 1/(1 + (2/(3Q))^2) together, divided out. Q = 2: group delay 0.16 T at w; gain 1.11 far from both notches,
+// which the loop's gain margin takes (Q = 1, 1.44 there, made the unit test's loop, whose plant does not fall
+// with frequency, unstable).
+constexpr double kNotchQ = 2;
 }
 
 double wavenumber(double omega, double depth, double g) {
@@ -250,7 +255,8 @@ void PistonWavemaker::begin_step(double t, double dt, double eta_measured, doubl
     error_mean_ += (error_lp_ - error_mean_) * a;
     error_mean2_ += (error_mean_ - error_mean2_) * a;
     const double band = error_lp_ - (2 * error_mean_ - error_mean2_);
-    error_lag_ = absorption_lag_ > 0 ? error_lag_ + (band - error_lag_) * std::min(1.0, dt / absorption_lag_) : band;
+    const double passed = spec_.absorb_second_harmonic ? band : without_second_harmonic(band, dt);
+    error_lag_ = absorption_lag_ > 0 ? error_lag_ + (passed - error_lag_) * std::min(1.0, dt / absorption_lag_) : passed;
     correction_ = absorption_gain_ * error_lag_;
     u += correction_;
   }
@@ -265,6 +271,22 @@ void PistonWavemaker::begin_step(double t, double dt, double eta_measured, doubl
   u_ = u;
 }
 
+// Each notch is 1 - b s/(s^2 + b s + w0^2), b = w0/Q: the input less a resonator's y = b p', p'' + b p' +
+// w0^2 p = input, stepped semi-implicitly (its frequency is off by (w0 dt)^2/24, 1e-6 at the SPH steps).
+double PistonWavemaker::without_second_harmonic(double band, double dt) {
+  const double a = 2 / (3 * kNotchQ);
+  double y = band;
+  for (int r = 0; r < 2; ++r) {
+    const double w0 = r == 0 ? 2 * omega_ : 0.5 * omega_, b = w0 / kNotchQ;
+    double& p = notch_[2 * r];
+    double& v = notch_[2 * r + 1];
+    v = (v + dt * (y - w0 * w0 * p)) / (1 + b * dt);
+    p += dt * v;
+    y -= b * v;
+  }
+  return (1 + a * a) * y;
+}
+
 void PistonWavemaker::restore(const State& s) {
   t_ = s.t; x_ = s.x; u_ = s.u; mean_ = s.mean; correction_ = s.correction; drift_ = s.drift;
   error_mean_ = s.error_mean;
@@ -272,6 +294,7 @@ void PistonWavemaker::restore(const State& s) {
   error_mean2_ = s.error_mean2;
   target_x_ = s.target_x;
   error_lag_ = s.error_lag;
+  std::copy(std::begin(s.notch), std::end(s.notch), notch_);
 }
 
 double PistonWavemaker::ursell() const {
