@@ -175,9 +175,9 @@ std::complex<double> wanted_gain(const PistonWavemaker& p) {
 // With no target wave there is no near field of the target motion to expect at the gauge. The notch at 2w
 // changes neither (with its partner at w/2 it passes w with gain 1, phase 0).
 TEST(Wavemaker, AbsorptionOpposesAnExcessElevation) {
-  for (const bool band : {true, false})
+  for (const bool absorb_2w : {true, false})
   for (const auto kind : {PistonSpec::Absorption::LongWave, PistonSpec::Absorption::Linear}) {
-    PistonWavemaker p(absorbing_only(kind, 4, 1.36, band));
+    PistonWavemaker p(absorbing_only(kind, 4, 1.36, absorb_2w));
     EXPECT_NEAR(p.evanescent_gain(), 0.466780, 1e-6);
     const double w = 2 * M_PI / 4, dt = 1e-3;
     const std::complex<double> gain = wanted_gain(p);
@@ -203,10 +203,10 @@ TEST(Wavemaker, AbsorptionOpposesAnExcessElevation) {
 // "long_wave" what linear theory of the same loop says (0.31 at T = 4 s, d = 1.36 m; 0.20 at T = 7 s,
 // d = 3.4 m, the coarse flume's gauge), with or without the notch at 2w.
 TEST(Wavemaker, AbsorbingPaddleReReflectsWhatLinearTheorySays) {
-  for (const bool band : {true, false})
+  for (const bool absorb_2w : {true, false})
   for (const auto kind : {PistonSpec::Absorption::LongWave, PistonSpec::Absorption::Linear}) {
     for (const auto [T, d] : {std::pair{4.0, 1.36}, std::pair{7.0, 3.4}, std::pair{9.0, 1.36}}) {
-      PistonWavemaker p(absorbing_only(kind, T, d, band));
+      PistonWavemaker p(absorbing_only(kind, T, d, absorb_2w));
       const double w = 2 * M_PI / T, k = p.wavenumber(), m1 = p.m1(), E = p.evanescent_gain(), dt = 1e-3;
       const int n = static_cast<int>(std::lround(T / dt)), delay = static_cast<int>(std::lround(d / (w / k) / dt));
       // Linear theory of the loop with the band-pass's gain and phase at w.

@@ -271,8 +271,9 @@ void PistonWavemaker::begin_step(double t, double dt, double eta_measured, doubl
   u_ = u;
 }
 
-// Each notch is 1 - b s/(s^2 + b s + w0^2), b = w0/Q: the input less a resonator's y = b p', p'' + b p' +
-// w0^2 p = input, stepped semi-implicitly (its frequency is off by (w0 dt)^2/24, 1e-6 at the SPH steps).
+// Each notch is 1 - b s/(s^2 + b s + w0^2), b = w0/Q: the input less a resonator's output b p', p'' + b p' +
+// w0^2 p = input, stepped semi-implicitly (its zeros stay on the unit circle, the notch's frequency shifted by
+// (w0 dt)^2/24: 1e-7 at 2w, T = 7 s, dt = 1e-3 s).
 double PistonWavemaker::without_second_harmonic(double band, double dt) {
   const double a = 2 / (3 * kNotchQ);
   double y = band;

@@ -47,7 +47,7 @@
 //    part (the SPH surface there, the bound wave not yet grown): fed back, it moved Schaffer's 33 mm 2w stroke
 //    10.3 mm off at dp = 0.2 m (gauge 1.36 m out, T = 7 s) and sent out a free 2w wave 0.24 of the bound one.
 //    Two resonators at w (Q = 3) would pass w with zero phase too, but answer a reflected front two periods
-//    late (re-reflection 0.13 in the coarse wall test against 0.034);
+//    late (re-reflection 0.13 in the coarse wall test; 0.041 with the notches, 0.034 absorbing 2w);
 //  - drift correction pulling the paddle's running mean back to zero, and an acceleration limit.
 // The paddle velocity is decided once per time step from the gauge reading at the start of the step.
 #include <memory>
