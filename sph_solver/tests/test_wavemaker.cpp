@@ -259,25 +259,33 @@ TEST(Wavemaker, TheLinearWaveOfItsOwnMotionNeedsNoCorrection) {
 // The same with Schaffer's second-order stroke: the gauge also reads the near field of the 2w stroke (at
 // d = 2.72 m, T = 7 s: 0.48 of its 33 mm, 0.016 m); the paddle must not answer it. Read as an excess, it
 // moved the paddle 8.0 mm off its target at 2w with "long_wave", 6.3 mm with "linear".
+// A Schaffer paddle (T = 7 s) over 60 s whose gauge reads the target wave, the near field of the paddle's own
+// first-order motion and of its 2w stroke, and `excess` cos(2wt + 0.7) more (ramped over 2T): the largest
+// departure of the paddle from its target position after t = `from`.
+double worst_departure_from_schaffer(PistonSpec s, double excess, double from) {
+  s.drift_fraction = 1e6;
+  PistonSpec first_order = s;
+  first_order.theory = PistonSpec::Theory::Biesel;
+  PistonWavemaker p(s), target(s), biesel(first_order);
+  const double w = 2 * M_PI / s.period, dt = 1e-3;
+  double worst = 0, t = 0;
+  for (int i = 0; i < 60000; ++i, t += dt) {
+    const double x = p.position_at(t), x2 = target.target_position(t) - biesel.target_position(t), x1 = x - x2;
+    const double near = p.evanescent_gain() * x1 + p.evanescent_gain_2w() * x2;
+    const double extra = excess * std::min(1.0, t / (2 * s.period)) * std::cos(2 * w * t + 0.7);
+    p.begin_step(t, dt, target.target_elevation(t, s.gauge_distance + x) + near + extra);
+    if (t > from) worst = std::max(worst, std::abs(p.position_at(t) - target.target_position(t)));
+  }
+  return worst;
+}
+
 TEST(Wavemaker, TheNearFieldOfTheSecondOrderStrokeNeedsNoCorrection) {
   for (const auto kind : {PistonSpec::Absorption::LongWave, PistonSpec::Absorption::Linear}) {
     PistonSpec s = flume(PistonSpec::Theory::Schaffer1996);
     s.absorption = kind;
     s.gauge_distance = 2.72;
-    s.drift_fraction = 1e6;
-    PistonSpec first_order = s;
-    first_order.theory = PistonSpec::Theory::Biesel;
-    PistonWavemaker p(s), target(s), biesel(first_order);
-    EXPECT_NEAR(p.evanescent_gain_2w(), 0.4829, 1e-3);
-    const double dt = 1e-3;
-    double worst = 0, t = 0;
-    for (int i = 0; i < 60000; ++i, t += dt) {
-      const double x = p.position_at(t), x2 = target.target_position(t) - biesel.target_position(t), x1 = x - x2;
-      const double near = p.evanescent_gain() * x1 + p.evanescent_gain_2w() * x2;
-      p.begin_step(t, dt, target.target_elevation(t, s.gauge_distance + x) + near);
-      if (t > 28) worst = std::max(worst, std::abs(p.position_at(t) - target.target_position(t)));
-    }
-    EXPECT_LT(worst, 1e-3) << static_cast<int>(kind);
+    EXPECT_NEAR(PistonWavemaker(s).evanescent_gain_2w(), 0.4829, 1e-3);
+    EXPECT_LT(worst_departure_from_schaffer(s, 0, 28), 1e-3) << static_cast<int>(kind);
   }
 }
 
@@ -291,20 +299,7 @@ TEST(Wavemaker, WithoutSecondHarmonicAbsorptionThe2wStrokeIsTheTheorys) {
     s.absorption = PistonSpec::Absorption::Linear;
     s.absorb_second_harmonic = second_harmonic;
     s.gauge_distance = 1.36;
-    s.drift_fraction = 1e6;
-    PistonSpec first_order = s;
-    first_order.theory = PistonSpec::Theory::Biesel;
-    PistonWavemaker p(s), target(s), biesel(first_order);
-    const double w = 2 * M_PI / s.period, dt = 1e-3;
-    double worst = 0, t = 0;
-    for (int i = 0; i < 60000; ++i, t += dt) {
-      const double x = p.position_at(t), x2 = target.target_position(t) - biesel.target_position(t), x1 = x - x2;
-      const double near = p.evanescent_gain() * x1 + p.evanescent_gain_2w() * x2;
-      const double excess = 0.02 * std::min(1.0, t / 14) * std::cos(2 * w * t + 0.7);
-      p.begin_step(t, dt, target.target_elevation(t, s.gauge_distance + x) + near + excess);
-      if (t > 42) worst = std::max(worst, std::abs(p.position_at(t) - target.target_position(t)));
-    }
-    departure[second_harmonic ? 0 : 1] = worst;
+    departure[second_harmonic ? 0 : 1] = worst_departure_from_schaffer(s, 0.02, 42);
   }
   EXPECT_GT(departure[0], 3e-3);
   EXPECT_LT(departure[1], 2e-4);
