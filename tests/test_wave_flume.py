@@ -40,13 +40,14 @@ def test_flume_generates_the_target_wave_near_the_paddle(flume_run: Path) -> Non
         x = float(g.attrs["position"][0])
         t, eta = g["t"][:], g["value"][:]
     fit = fit_harmonics(t, eta, T, window=(2 * T + x / 6.5, t[-1]))
-    # Coarse tolerance: measured -0.7 % at H/dp = 4 (generation and decay up to 0.5 L; -0.4 % while the
-    # absorption also answered 2w, -3.1 % without the scene's gradient correction); full criterion +-5 %.
+    # Coarse tolerance: measured -1.3 % at H/dp = 4 (generation and decay up to 0.5 L; -0.7 % with the notches
+    # at 2w alone, -0.4 % while the absorption also answered 2w and 3w, -3.1 % without the scene's gradient
+    # correction); full criterion +-5 %.
     assert 0.9 * H < fit.height < 1.05 * H, fit.height
     # Phase against linear theory, eta = H/2 cos(wt - kx): the paddle's wave arrives on time.
     k = float(wavenumber(2 * np.pi / T, DEPTH))
     lag = np.degrees(fit.phases[0] - k * x)
-    assert abs((lag + 180) % 360 - 180) < 20, lag  # measured -2.6 degrees
+    assert abs((lag + 180) % 360 - 180) < 20, lag  # measured -3.0 degrees
 
 
 def test_flume_paddle_stays_centred_and_absorbs_quietly(flume_run: Path) -> None:
@@ -55,7 +56,7 @@ def test_flume_paddle_stays_centred_and_absorbs_quietly(flume_run: Path) -> None
         assert p.attrs["kind"] == "paddle"
         x, corr, u = p["value"][:], p["correction"][:], p["velocity"][:]
     stroke = 1.9464  # Biesel, T = 7 s, h = 10 m
-    # Measured at H/dp = 4: mean -0.2 % of the stroke, correction rms 3.4 % of the largest paddle speed.
+    # Measured at H/dp = 4: mean -0.02 % of the stroke, correction rms 3.3 % of the largest paddle speed.
     assert abs(np.mean(x)) < 0.05 * stroke  # the full criterion (wave_reflection)
     assert np.sqrt(np.mean(corr**2)) < 0.1 * np.max(np.abs(u))  # absorption trims, it does not drive
 
@@ -84,11 +85,12 @@ def test_absorbing_paddle_facing_a_wall(tmp_path: Path) -> None:
                                 gauges=["eta_a", "eta_b", "eta_c"], reflector_x=wave_reflection.reflector_x(scene),
                                 last_periods=4)
     assert c.particles_lost == 0
-    # Measured here at H/dp = 4 with the exact linear absorber, its notch at 2w and the gradient correction:
-    # re-reflection 0.041 (0.086 against the target wave, which also counts what the SPH wave loses on the way to
-    # the gauges), wall reflection 1.04, paddle mean +1.8 % of the stroke, mean level at the gauges +0.051 m, of
-    # which the two waves' second-order set-up there is +0.008 m: +0.043 m against the 0.05 m allowed. While the
-    # absorber also answered 2w: re-reflection 0.034, paddle mean +3.7 %, level +0.048 m (and +0.048 m at the gauges,
+    # Measured here at H/dp = 4 with the exact linear absorber, its notches at 2w and 3w and the gradient
+    # correction: re-reflection 0.022 (0.073 against the target wave, which also counts what the SPH wave loses on
+    # the way to the gauges), wall reflection 1.02, paddle mean -3.8 % of the stroke (the closest margin), mean
+    # level at the gauges +0.043 m, of which the two waves' second-order set-up there is +0.007 m: +0.036 m
+    # against the 0.05 m allowed. With the notch at 2w alone: re-reflection 0.041, paddle mean +1.8 %, level
+    # +0.043 m. While the absorber also answered 2w and 3w: re-reflection 0.034, paddle mean +3.7 %, level +0.048 m (and +0.048 m at the gauges,
     # before the set-up was taken off, with a 2w stroke 0.4 % smaller: at this resolution the level moves by
     # several mm with such changes, about its margin here). Without the correction: level +0.040 m, re-reflection 0.021,
     # wall reflection 0.94 (the wave's decay over 3 L of travel). The long-wave absorber re-reflected 0.19 here

@@ -148,10 +148,10 @@ TEST(Wavemaker, EvanescentNearFieldOfAPiston) {
 
 // A paddle with no target wave (the gauge reads only the excess) and no drift correction.
 PistonSpec absorbing_only(PistonSpec::Absorption kind, double period, double gauge_distance,
-                          bool second_harmonic = true) {
+                          bool harmonics = true) {
   PistonSpec s = flume(PistonSpec::Theory::Biesel);
   s.absorption = kind;
-  s.absorb_second_harmonic = second_harmonic;
+  s.absorb_harmonics = harmonics;
   s.period = period;
   s.gauge_distance = gauge_distance;
   s.height = 1e-9;
@@ -172,12 +172,12 @@ std::complex<double> wanted_gain(const PistonWavemaker& p) {
 // An elevation excess at the wave frequency is met by a paddle velocity -C times it, through the
 // band-pass (one-period high-pass, T/40 low-pass): for "long_wave" C = G, gain within 3 % (the band-pass
 // costs 1.8 %) and phase within 1 degree; for "linear" the band-pass is divided out: within 0.5 %, 0.5 degree.
-// With no target wave there is no near field of the target motion to expect at the gauge. The notch at 2w
-// changes neither (with its partner at w/2 it passes w with gain 1, phase 0).
+// With no target wave there is no near field of the target motion to expect at the gauge. The notches at 2w
+// and 3w change neither (with their partners at w/2 and w/3 they pass w with gain 1, phase 0).
 TEST(Wavemaker, AbsorptionOpposesAnExcessElevation) {
-  for (const bool absorb_2w : {true, false})
+  for (const bool absorb_harmonics : {true, false})
   for (const auto kind : {PistonSpec::Absorption::LongWave, PistonSpec::Absorption::Linear}) {
-    PistonWavemaker p(absorbing_only(kind, 4, 1.36, absorb_2w));
+    PistonWavemaker p(absorbing_only(kind, 4, 1.36, absorb_harmonics));
     EXPECT_NEAR(p.evanescent_gain(), 0.466780, 1e-6);
     const double w = 2 * M_PI / 4, dt = 1e-3;
     const std::complex<double> gain = wanted_gain(p);
@@ -201,12 +201,12 @@ TEST(Wavemaker, AbsorptionOpposesAnExcessElevation) {
 // paddle reflects and the waves its correction makes (progressive, d/c late, and evanescent). What leaves the
 // paddle, R cos(wt) + (m1/w) u_corr, against the incoming R: "linear" re-reflects nothing (< 0.5 %), and
 // "long_wave" what linear theory of the same loop says (0.31 at T = 4 s, d = 1.36 m; 0.20 at T = 7 s,
-// d = 3.4 m, the coarse flume's gauge), with or without the notch at 2w.
+// d = 3.4 m, the coarse flume's gauge), with or without the notches at 2w and 3w.
 TEST(Wavemaker, AbsorbingPaddleReReflectsWhatLinearTheorySays) {
-  for (const bool absorb_2w : {true, false})
+  for (const bool absorb_harmonics : {true, false})
   for (const auto kind : {PistonSpec::Absorption::LongWave, PistonSpec::Absorption::Linear}) {
     for (const auto [T, d] : {std::pair{4.0, 1.36}, std::pair{7.0, 3.4}, std::pair{9.0, 1.36}}) {
-      PistonWavemaker p(absorbing_only(kind, T, d, absorb_2w));
+      PistonWavemaker p(absorbing_only(kind, T, d, absorb_harmonics));
       const double w = 2 * M_PI / T, k = p.wavenumber(), m1 = p.m1(), E = p.evanescent_gain(), dt = 1e-3;
       const int n = static_cast<int>(std::lround(T / dt)), delay = static_cast<int>(std::lround(d / (w / k) / dt));
       // Linear theory of the loop with the band-pass's gain and phase at w.
@@ -260,9 +260,9 @@ TEST(Wavemaker, TheLinearWaveOfItsOwnMotionNeedsNoCorrection) {
 // d = 2.72 m, T = 7 s: 0.48 of its 33 mm, 0.016 m); the paddle must not answer it. Read as an excess, it
 // moved the paddle 8.0 mm off its target at 2w with "long_wave", 6.3 mm with "linear".
 // A Schaffer paddle (T = 7 s) over 60 s whose gauge reads the target wave, the near field of the paddle's own
-// first-order motion and of its 2w stroke, and `excess` cos(2wt + 0.7) more (ramped over 2T): the largest
+// first-order motion and of its 2w stroke, and `excess` cos(n wt + 0.7) more (ramped over 2T): the largest
 // departure of the paddle from its target position after t = `from`.
-double worst_departure_from_schaffer(PistonSpec s, double excess, double from) {
+double worst_departure_from_schaffer(PistonSpec s, double excess, double from, int n = 2) {
   s.drift_fraction = 1e6;
   PistonSpec first_order = s;
   first_order.theory = PistonSpec::Theory::Biesel;
@@ -272,7 +272,7 @@ double worst_departure_from_schaffer(PistonSpec s, double excess, double from) {
   for (int i = 0; i < 60000; ++i, t += dt) {
     const double x = p.position_at(t), x2 = target.target_position(t) - biesel.target_position(t), x1 = x - x2;
     const double near = p.evanescent_gain() * x1 + p.evanescent_gain_2w() * x2;
-    const double extra = excess * std::min(1.0, t / (2 * s.period)) * std::cos(2 * w * t + 0.7);
+    const double extra = excess * std::min(1.0, t / (2 * s.period)) * std::cos(n * w * t + 0.7);
     p.begin_step(t, dt, target.target_elevation(t, s.gauge_distance + x) + near + extra);
     if (t > from) worst = std::max(worst, std::abs(p.position_at(t) - target.target_position(t)));
   }
@@ -289,20 +289,23 @@ TEST(Wavemaker, TheNearFieldOfTheSecondOrderStrokeNeedsNoCorrection) {
   }
 }
 
-// The gauge reads a 2w excess the target does not have (20 mm, as the SPH surface's 2w near field at dp =
-// 0.2 m): absorbing 2w, the paddle answers it and its 2w stroke leaves Schaffer's target; with the notch the
-// stroke is the theory's (measured: 9.0 mm and 0.016 mm off), and the paddle still absorbs at w (above).
-TEST(Wavemaker, WithoutSecondHarmonicAbsorptionThe2wStrokeIsTheTheorys) {
-  double departure[2] = {0, 0};
-  for (const bool second_harmonic : {true, false}) {
-    PistonSpec s = flume(PistonSpec::Theory::Schaffer1996);
-    s.absorption = PistonSpec::Absorption::Linear;
-    s.absorb_second_harmonic = second_harmonic;
-    s.gauge_distance = 1.36;
-    departure[second_harmonic ? 0 : 1] = worst_departure_from_schaffer(s, 0.02, 42);
+// The gauge reads a 2w or 3w excess the target does not have (20 mm, as the SPH surface's 2w near field at
+// dp = 0.2 m): absorbing the harmonics, the paddle answers it and leaves Schaffer's target; with the notches
+// it follows the theory (measured: 9.0 mm and 0.059 mm off at 2w, 5.3 mm and 0.026 mm at 3w), and still absorbs at w
+// (above).
+TEST(Wavemaker, AbsorbingTheFirstHarmonicOnlyThePaddleFollowsTheTheory) {
+  for (const int n : {2, 3}) {
+    double departure[2] = {0, 0};
+    for (const bool harmonics : {true, false}) {
+      PistonSpec s = flume(PistonSpec::Theory::Schaffer1996);
+      s.absorption = PistonSpec::Absorption::Linear;
+      s.absorb_harmonics = harmonics;
+      s.gauge_distance = 1.36;
+      departure[harmonics ? 0 : 1] = worst_departure_from_schaffer(s, 0.02, 42, n);
+    }
+    EXPECT_GT(departure[0], 3e-3) << n;
+    EXPECT_LT(departure[1], 2e-4) << n;
   }
-  EXPECT_GT(departure[0], 3e-3);
-  EXPECT_LT(departure[1], 2e-4);
 }
 
 TEST(Wavemaker, AConstantGaugeOffsetDoesNotWalkThePaddle) {

@@ -12,10 +12,10 @@ namespace sph {
 
 namespace {
 constexpr double kPiD = 3.141592653589793;
-// Quality factor of the notches at 2w and w/2: their phases at w are -+atan(2/(3Q)), their gain there
-// 1/(1 + (2/(3Q))^2) together, divided out. Q = 2: group delay 0.16 T at w; gain 1.11 far from both notches,
-// which the loop's gain margin takes (Q = 1, 1.44 there, made the unit test's loop, whose plant does not fall
-// with frequency, unstable).
+// Quality factor of the notches at n w and w/n: each pair's phases at w are -+atan(n/(Q(n^2 - 1))), its gain
+// there 1/(1 + (n/(Q(n^2 - 1)))^2), divided out. Q = 2: group delay 0.16 T at w for the 2w pair; gain 1.11
+// far from the notches, which the loop's gain margin takes (Q = 1, 1.44 there, made the unit test's loop,
+// whose plant does not fall with frequency, unstable).
 constexpr double kNotchQ = 2;
 }
 
@@ -255,7 +255,7 @@ void PistonWavemaker::begin_step(double t, double dt, double eta_measured, doubl
     error_mean_ += (error_lp_ - error_mean_) * a;
     error_mean2_ += (error_mean_ - error_mean2_) * a;
     const double band = error_lp_ - (2 * error_mean_ - error_mean2_);
-    const double passed = spec_.absorb_second_harmonic ? band : without_second_harmonic(band, dt);
+    const double passed = spec_.absorb_harmonics ? band : first_harmonic_only(band, dt);
     error_lag_ = absorption_lag_ > 0 ? error_lag_ + (passed - error_lag_) * std::min(1.0, dt / absorption_lag_) : passed;
     correction_ = absorption_gain_ * error_lag_;
     u += correction_;
@@ -274,18 +274,22 @@ void PistonWavemaker::begin_step(double t, double dt, double eta_measured, doubl
 // Each notch is 1 - b s/(s^2 + b s + w0^2), b = w0/Q: the input less a resonator's output b p', p'' + b p' +
 // w0^2 p = input, stepped semi-implicitly (its zeros stay on the unit circle, the notch's frequency shifted by
 // (w0 dt)^2/24: 1e-7 at 2w, T = 7 s, dt = 1e-3 s).
-double PistonWavemaker::without_second_harmonic(double band, double dt) {
-  const double a = 2 / (3 * kNotchQ);
-  double y = band;
-  for (int r = 0; r < 2; ++r) {
-    const double w0 = r == 0 ? 2 * omega_ : 0.5 * omega_, b = w0 / kNotchQ;
-    double& p = notch_[2 * r];
-    double& v = notch_[2 * r + 1];
-    v = (v + dt * (y - w0 * w0 * p)) / (1 + b * dt);
-    p += dt * v;
-    y -= b * v;
+double PistonWavemaker::first_harmonic_only(double band, double dt) {
+  double y = band, gain = 1;
+  for (int n = 2; n < 2 + kNotchedHarmonics; ++n) {
+    const double a = n / (kNotchQ * (n * n - 1));
+    gain *= 1 + a * a;
+    for (const double w0 : {n * omega_, omega_ / n}) {
+      double* r = &notch_[2 * (2 * (n - 2) + (w0 < omega_))];
+      double& p = r[0];
+      double& v = r[1];
+      const double b = w0 / kNotchQ;
+      v = (v + dt * (y - w0 * w0 * p)) / (1 + b * dt);
+      p += dt * v;
+      y -= b * v;
+    }
   }
-  return (1 + a * a) * y;
+  return gain * y;
 }
 
 void PistonWavemaker::restore(const State& s) {

@@ -40,16 +40,21 @@
 //    runs, and not water the paddle can absorb) would otherwise walk the paddle away, G T times its rate of
 //    rise with a one-pole filter. Low-pass over T/40: the gauge at the paddle reads splashes step to step;
 //    fed back at gain G they jerk the paddle, which splashes more. At the wave frequency the phase shifts
-//    cancel (+9.1 and -9.0 degrees) and the gains cost 1.8 %. With absorb_second_harmonic = false the error
-//    then passes a notch at 2w and one at w/2 (Q = 2 each), whose phases at w cancel (-18.4 and +18.4 degrees;
-//    gain 0.9 there, divided out) and whose group delay at w is 0.16 T: the absorber leaves the
-//    paddle's 2w stroke to its second-order theory. The gauge reads a 2w near field the target models only in
-//    part (the SPH surface there, the bound wave not yet grown): fed back, it moved Schaffer's 33 mm 2w stroke
-//    10.3 mm off at dp = 0.2 m (gauge 1.36 m out, T = 7 s) and sent out a free 2w wave 0.24 of the bound one.
-//    Two resonators at w (Q = 3) would pass w with zero phase too, but answer a reflected front two periods
-//    late (re-reflection 0.13 in the coarse wall test; 0.041 with the notches, 0.034 absorbing 2w);
+//    cancel (+9.1 and -9.0 degrees) and the gains cost 1.8 %. With absorb_harmonics = false the error
+//    then passes notches at 2w and w/2, and at 3w and w/3 (Q = 2 each), whose phases at w cancel in pairs
+//    (-+18.4 and -+10.6 degrees; gain 0.87 there, divided out) and whose group delay at w is 0.23 T: the
+//    absorber answers the first harmonic only and leaves the paddle's 2w stroke to its second-order theory.
+//    The gauge reads a 2w near field the target models only in part (the SPH surface there, the bound wave not
+//    yet grown): fed back, it moved Schaffer's 33 mm 2w stroke 10.3 mm off at dp = 0.2 m (gauge 1.36 m out,
+//    T = 7 s) and sent out a free 2w wave 0.24 of the bound one. The gauge's 3w (the target has none) moved
+//    the paddle 7.9 mm at 3w, which with its first-order motion sends out a free 2w wave too: at dp = 0.4 m
+//    free/bound 0.131 with the 2w notches alone, 0.105 with the 3w ones (paddle 3w 0.2 mm), 0.081 without
+//    absorption. Two resonators at w (Q = 3) would pass w with zero phase too, but answer a reflected front two
+//    periods late (re-reflection 0.13 in the coarse wall test; 0.022 with the notches, 0.034 absorbing all);
 //  - drift correction pulling the paddle's running mean back to zero, and an acceleration limit.
 // The paddle velocity is decided once per time step from the gauge reading at the start of the step.
+#include <algorithm>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <vector>
@@ -78,7 +83,7 @@ struct PistonSpec {
   double height = 0, period = 0, depth = 0, phase = 0, ramp_periods = 2;
   double still_water_level = 0;       // z of the still-water surface
   Absorption absorption = Absorption::LongWave;
-  bool absorb_second_harmonic = true;  // false: the absorption's feedback has a notch at 2w
+  bool absorb_harmonics = true;  // false: the absorption's feedback has notches at 2w and 3w
   double gauge_distance = 0;          // absorption gauge, in front of the paddle face (m)
   double drift_fraction = 0.05;       // of the stroke, before the drift correction acts
   double drift_periods = 3;           // time scale of the drift correction and its running mean, periods
@@ -96,6 +101,11 @@ struct PistonSpec {
 
 class PistonWavemaker {
  public:
+  // absorb_harmonics = false: notch pairs at n w and w/n for n = 2 .. 1 + kNotchedHarmonics, each notch a
+  // resonator with its state and rate.
+  static constexpr int kNotchedHarmonics = 2;
+  static constexpr int kNotchValues = 4 * kNotchedHarmonics;
+
   explicit PistonWavemaker(PistonSpec spec);
 
   // Target (generation) signal, ramped: paddle position and velocity, and the free surface it makes at a
@@ -129,11 +139,12 @@ class PistonWavemaker {
   // State for checkpoints and logs.
   struct State {
     double t, x, u, mean, correction, drift, error_mean, error_lp, error_mean2, target_x, error_lag;
-    double notch[4];  // absorb_second_harmonic = false: each notch's resonator state and its rate
+    double notch[kNotchValues];  // absorb_harmonics = false: each notch's resonator state and its rate
   };
   State state() const {
-    return {t_, x_, u_, mean_, correction_, drift_, error_mean_, error_lp_, error_mean2_, target_x_, error_lag_,
-            {notch_[0], notch_[1], notch_[2], notch_[3]}};
+    State s{t_, x_, u_, mean_, correction_, drift_, error_mean_, error_lp_, error_mean2_, target_x_, error_lag_, {}};
+    std::copy(std::begin(notch_), std::end(notch_), s.notch);
+    return s;
   }
   void restore(const State& s);
 
@@ -158,8 +169,8 @@ class PistonWavemaker {
   double absorption_gain_ = 0, absorption_lag_ = 0;
   double t_ = 0, x_ = 0, u_ = 0, mean_ = 0, correction_ = 0, drift_ = 0, error_mean_ = 0, error_lp_ = 0, error_mean2_ = 0;
   double error_lag_ = 0;
-  double notch_[4] = {0, 0, 0, 0};
-  double without_second_harmonic(double band, double dt);  // the notches at 2w and w/2, one step
+  double notch_[kNotchValues] = {};
+  double first_harmonic_only(double band, double dt);  // the notches at n w and w/n (n = 2, 3), one step
   double target_x_ = 0;  // the target displacement, integrated step by step as the paddle's is
 };
 

@@ -585,7 +585,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
       // The far field is already ramped: a coupled paddle follows it from rest unless asked otherwise.
       ps.ramp_periods = m.number("ramp_periods", ps.theory == PistonSpec::Theory::Coupled ? 0 : 2, "periods", 0, 1000);
       ps.gauge_distance = m.number("gauge_distance", -1, "m", 0, INFINITY);  // default set below from h
-      ps.absorb_second_harmonic = m.boolean("absorb_second_harmonic", true);  // without absorption: unused
+      ps.absorb_harmonics = m.boolean("absorb_harmonics", true);  // without absorption: unused
       ps.drift_fraction = m.number("drift_fraction", 0.05, "(of the stroke)", 0, 10, true);
       ps.drift_periods = m.number("drift_periods", 3, "periods", 0, 1e6, true);
       ps.max_acceleration = m.number("max_acceleration", 0, "m/s^2", 0, INFINITY);

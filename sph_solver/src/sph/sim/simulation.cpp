@@ -19,7 +19,8 @@ namespace sph {
 
 namespace {
 using clock_type = std::chrono::steady_clock;
-constexpr std::size_t kPistonValues = 18;  // PistonWavemaker::State (15), gauge zero, displaced and its mean, per body
+// PistonWavemaker::State (11 and the notches), gauge zero, displaced and its mean, per body
+constexpr std::size_t kPistonValues = 11 + PistonWavemaker::kNotchValues + 3;
 
 // SIGINT or SIGTERM ends a run at the end of its step with a checkpoint, as --max-steps does, so that a long run
 // stopped by its user keeps all it computed; a second signal stops at once.
@@ -398,9 +399,9 @@ void Simulation::write_checkpoint() {
       disp.push_back(b.disp);
       const auto ps = b.piston ? b.piston->state() : PistonWavemaker::State{};
       piston_state.insert(piston_state.end(), {ps.t, ps.x, ps.u, ps.mean, ps.correction, ps.drift, ps.error_mean,
-                                               ps.error_lp, ps.error_mean2, ps.target_x, ps.error_lag,
-                                               ps.notch[0], ps.notch[1], ps.notch[2], ps.notch[3],
-                                               b.gauge_zero, b.displaced, b.displaced_mean});
+                                               ps.error_lp, ps.error_mean2, ps.target_x, ps.error_lag});
+      piston_state.insert(piston_state.end(), std::begin(ps.notch), std::end(ps.notch));
+      piston_state.insert(piston_state.end(), {b.gauge_zero, b.displaced, b.displaced_mean});
     }
     f.write("body_displacement", disp);
     f.write("piston_state", piston_state);
@@ -469,12 +470,15 @@ void Simulation::read_checkpoint() {
   for (std::size_t b = 0; b < state_.bodies.size(); ++b) {
     state_.bodies[b].disp = disp[b];
     const double* q = &ps[kPistonValues * b];
-    if (state_.bodies[b].piston)
-      state_.bodies[b].piston->restore({q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9], q[10],
-                                        {q[11], q[12], q[13], q[14]}});
-    state_.bodies[b].gauge_zero = q[15];
-    state_.bodies[b].displaced = q[16];
-    state_.bodies[b].displaced_mean = q[17];
+    if (state_.bodies[b].piston) {
+      PistonWavemaker::State s{q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9], q[10], {}};
+      std::copy(q + 11, q + 11 + PistonWavemaker::kNotchValues, s.notch);
+      state_.bodies[b].piston->restore(s);
+    }
+    const double* rest = q + 11 + PistonWavemaker::kNotchValues;
+    state_.bodies[b].gauge_zero = rest[0];
+    state_.bodies[b].displaced = rest[1];
+    state_.bodies[b].displaced_mean = rest[2];
   }
   const H5Group lg = f.open_group("lost");
   const auto ids = lg.read<std::uint32_t>("id");
