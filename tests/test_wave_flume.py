@@ -90,8 +90,8 @@ def test_absorbing_paddle_facing_a_wall(tmp_path: Path) -> None:
     # the way to the gauges), wall reflection 1.02, paddle mean -3.8 % of the stroke (the closest margin), mean
     # level at the gauges +0.043 m, of which the two waves' second-order set-up there is +0.007 m: +0.036 m
     # against the 0.05 m allowed. With the notch at 2w alone: re-reflection 0.041, paddle mean +1.8 %, level
-    # +0.043 m. While the absorber also answered 2w and 3w: re-reflection 0.034, paddle mean +3.7 %, level +0.048 m (and +0.048 m at the gauges,
-    # before the set-up was taken off, with a 2w stroke 0.4 % smaller: at this resolution the level moves by
+    # +0.043 m. While the absorber also answered 2w and 3w: re-reflection 0.034, paddle mean +3.7 %, level
+    # +0.048 m (and +0.048 m at the gauges, before the set-up was taken off, with a 2w stroke 0.4 % smaller: at this resolution the level moves by
     # several mm with such changes, about its margin here). Without the correction: level +0.040 m, re-reflection 0.021,
     # wall reflection 0.94 (the wave's decay over 3 L of travel). The long-wave absorber re-reflected 0.19 here
     # (0.14 against the target; linear theory of its loop with the gauge 3.4 m out: 0.20).

@@ -291,8 +291,8 @@ TEST(Wavemaker, TheNearFieldOfTheSecondOrderStrokeNeedsNoCorrection) {
 
 // The gauge reads a 2w or 3w excess the target does not have (20 mm, as the SPH surface's 2w near field at
 // dp = 0.2 m): absorbing the harmonics, the paddle answers it and leaves Schaffer's target; with the notches
-// it follows the theory (measured: 9.0 mm and 0.059 mm off at 2w, 5.3 mm and 0.026 mm at 3w), and still absorbs at w
-// (above).
+// it follows the theory (measured: 9.0 mm and 0.059 mm off at 2w, 5.3 mm and 0.026 mm at 3w), and still
+// absorbs at w (above).
 TEST(Wavemaker, AbsorbingTheFirstHarmonicOnlyThePaddleFollowsTheTheory) {
   for (const int n : {2, 3}) {
     double departure[2] = {0, 0};

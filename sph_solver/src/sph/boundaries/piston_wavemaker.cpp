@@ -276,13 +276,13 @@ void PistonWavemaker::begin_step(double t, double dt, double eta_measured, doubl
 // (w0 dt)^2/24: 1e-7 at 2w, T = 7 s, dt = 1e-3 s).
 double PistonWavemaker::first_harmonic_only(double band, double dt) {
   double y = band, gain = 1;
+  double* state = notch_;  // each notch's resonator position and rate, in the order they are applied
   for (int n = 2; n < 2 + kNotchedHarmonics; ++n) {
     const double a = n / (kNotchQ * (n * n - 1));
     gain *= 1 + a * a;
     for (const double w0 : {n * omega_, omega_ / n}) {
-      double* r = &notch_[2 * (2 * (n - 2) + (w0 < omega_))];
-      double& p = r[0];
-      double& v = r[1];
+      double& p = *state++;
+      double& v = *state++;
       const double b = w0 / kNotchQ;
       v = (v + dt * (y - w0 * w0 * p)) / (1 + b * dt);
       p += dt * v;

@@ -19,8 +19,9 @@ namespace sph {
 
 namespace {
 using clock_type = std::chrono::steady_clock;
-// PistonWavemaker::State (11 and the notches), gauge zero, displaced and its mean, per body
-constexpr std::size_t kPistonValues = 11 + PistonWavemaker::kNotchValues + 3;
+// Per body: PistonWavemaker::State (its scalars, then the notches), gauge zero, displaced and its mean.
+constexpr std::size_t kPistonScalars = 11;
+constexpr std::size_t kPistonValues = kPistonScalars + PistonWavemaker::kNotchValues + 3;
 
 // SIGINT or SIGTERM ends a run at the end of its step with a checkpoint, as --max-steps does, so that a long run
 // stopped by its user keeps all it computed; a second signal stops at once.
@@ -472,10 +473,10 @@ void Simulation::read_checkpoint() {
     const double* q = &ps[kPistonValues * b];
     if (state_.bodies[b].piston) {
       PistonWavemaker::State s{q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9], q[10], {}};
-      std::copy(q + 11, q + 11 + PistonWavemaker::kNotchValues, s.notch);
+      std::copy(q + kPistonScalars, q + kPistonScalars + PistonWavemaker::kNotchValues, s.notch);
       state_.bodies[b].piston->restore(s);
     }
-    const double* rest = q + 11 + PistonWavemaker::kNotchValues;
+    const double* rest = q + kPistonScalars + PistonWavemaker::kNotchValues;
     state_.bodies[b].gauge_zero = rest[0];
     state_.bodies[b].displaced = rest[1];
     state_.bodies[b].displaced_mean = rest[2];
