@@ -182,3 +182,18 @@ def test_a_stopped_validation_case_continues_from_its_checkpoint(tmp_path, monke
 
     monkeypatch.setattr(validate, "run_sph", must_not_run)
     assert validate.run_case(scene, out).summary["steps"] == resumed.summary["steps"]
+
+
+def test_a_validation_case_stopped_again_gives_no_verdict(tmp_path, monkeypatch, capsys) -> None:
+    # A case whose run stops before its end (here after 20 steps, where a Ctrl-C would stop it) is reported as
+    # interrupted, with how to continue it, and writes no json: its figures would be a part-run's.
+    monkeypatch.setattr(validate, "RUNS", tmp_path / "runs")
+    monkeypatch.setattr(validate, "run_sph", lambda scene, out, extra_args=(): run_sph(
+        scene, out, threads=1, extra_args=[*extra_args, "--max-steps", "20"]))
+    assert validate.validate(tmp_path / "out", ["still_tank"]) == 1
+    said = capsys.readouterr().out
+    assert "stopped before its end (interrupted: stopped after 20 steps" in said
+    assert "`make validate CASES=still_tank` continues it from its checkpoint" in said
+    assert said.rstrip().endswith("validation: still_tank interrupted")
+    assert not (tmp_path / "out" / "still_tank.json").exists()
+    assert (tmp_path / "runs" / "still_tank" / "checkpoint.h5").is_file()

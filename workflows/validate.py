@@ -32,16 +32,26 @@ def git_commit() -> str:
         return "unknown"
 
 
+class RunInterrupted(Exception):
+    """A case's run stopped before its end (Ctrl-C, SIGTERM): nothing to judge yet, and it can continue."""
+
+
 def run_case(scene: Path, out: Path) -> SphResult:
     """`scene` run into `out`; the finished run of the same scene and solver there is reused, and one cut short
-    (Ctrl-C, or killed) continues from its last checkpoint: the full cases run for hours."""
+    (Ctrl-C, or killed) continues from its last checkpoint: the full cases run for hours. A run stopped again
+    raises RunInterrupted, so that no verdict is drawn from part of it."""
     done, restart = resume_run(out, run_inputs(scene))
     if done is not None:
         print(f"{scene.stem}: reusing the finished run in {out} (same scene and solver)")
         return done
     if restart:
         print(f"{scene.stem}: continuing the run in {out} from its checkpoint")
-    return run_sph(scene, out, extra_args=["--restart"] if restart else [])
+    result = run_sph(scene, out, extra_args=["--restart"] if restart else [])
+    status = str(result.summary.get("status", ""))
+    if status.startswith("interrupted"):
+        raise RunInterrupted(f"{scene.stem}: the run in {out} stopped before its end ({status}); "
+                             f"`make validate CASES={scene.stem}` continues it from its checkpoint")
+    return result
 
 
 def validate_dam_break(out: Path) -> bool:
@@ -286,6 +296,12 @@ def validate(out: Path, which: list[str]) -> int:
     unknown = set(which) - set(CASES)
     if unknown:
         raise SystemExit(f"validate: unknown case(s) {sorted(unknown)}; valid: {', '.join(CASES)}")
-    results = {name: CASES[name](out) for name in (which or CASES)}
-    print("validation: " + ", ".join(f"{k} {'passed' if v else 'FAILED'}" for k, v in results.items()))
-    return 0 if all(results.values()) else 1
+    results: dict[str, str] = {}
+    for name in which or CASES:
+        try:
+            results[name] = "passed" if CASES[name](out) else "FAILED"
+        except RunInterrupted as stopped:  # no json for it: its figures would be a part-run's
+            print(stopped)
+            results[name] = "interrupted"
+    print("validation: " + ", ".join(f"{k} {v}" for k, v in results.items()))
+    return 0 if all(v == "passed" for v in results.values()) else 1
