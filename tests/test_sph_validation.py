@@ -197,3 +197,19 @@ def test_a_validation_case_stopped_again_gives_no_verdict(tmp_path, monkeypatch,
     assert said.rstrip().endswith("validation: still_tank interrupted")
     assert not (tmp_path / "out" / "still_tank.json").exists()
     assert (tmp_path / "runs" / "still_tank" / "checkpoint.h5").is_file()
+
+
+def test_a_run_of_other_inputs_is_kept_as_the_previous_run(tmp_path) -> None:
+    # A rebuilt solver or a changed scene starts the case afresh, but the hours-long run already there is kept.
+    out = tmp_path / "case"
+    assert resume_run(out, {"scene_sha256": "a"}) == (None, False)
+    (out / "summary.json").write_text(json.dumps({"status": "ok"}))
+    assert resume_run(out, {"scene_sha256": "a"})[0].summary == {"status": "ok"}  # the same inputs: reused
+    assert resume_run(out, {"scene_sha256": "b"}) == (None, False)
+    assert sorted(p.name for p in out.iterdir()) == ["run_inputs.json"]
+    kept = tmp_path / "case.previous"
+    assert json.loads((kept / "summary.json").read_text()) == {"status": "ok"}
+    assert json.loads((kept / "run_inputs.json").read_text()) == {"scene_sha256": "a"}
+    (out / "summary.json").write_text(json.dumps({"status": "ok", "run": 2}))
+    assert resume_run(out, {"scene_sha256": "c"}) == (None, False)  # only the last one is kept
+    assert json.loads((kept / "summary.json").read_text()) == {"status": "ok", "run": 2}

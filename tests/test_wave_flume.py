@@ -99,6 +99,8 @@ def test_absorbing_paddle_facing_a_wall(tmp_path: Path) -> None:
     assert c.re_reflection_vs_target < 0.10, c        # 10 % as well (0.073 with DBC walls)
     assert abs(c.paddle_mean_over_stroke) < 0.05, c   # the full criterion
     assert abs(c.mean_level_change) < 0.005 * DEPTH, c  # the full criterion
+    wave_reflection.plot(out, c, stroke=1.9464, period=T, path=tmp_path / "wave_reflection.png")
+    assert (tmp_path / "wave_reflection.png").stat().st_size > 10_000
 
 
 def test_standing_wave_setup_is_the_second_order_mean_level() -> None:

@@ -111,7 +111,8 @@ def run_inputs(scene: Path, overrides: Sequence[str] = ()) -> dict[str, Any]:
 def resume_run(out: Path, inputs: dict[str, Any]) -> tuple[SphResult | None, bool]:
     """A finished run of the same inputs in `out` (reused as it is), else whether the run there can continue
     from its checkpoint (same inputs, stopped before its end: killed, or cut by --max-steps). A folder made
-    from other inputs is emptied and stamped with these."""
+    from other inputs (a changed scene, a rebuilt solver) is kept beside it as `<out>.previous`, replacing an
+    older one there (a full validation case is hours of work), and `out` starts empty, stamped with these."""
     stamp = out / RUN_INPUTS
     if stamp.is_file() and json.loads(stamp.read_text()) == inputs:
         summary = out / "summary.json"
@@ -120,8 +121,11 @@ def resume_run(out: Path, inputs: dict[str, Any]) -> tuple[SphResult | None, boo
             if not str(s.get("status", "")).startswith("interrupted"):
                 return SphResult(out_dir=out, summary=s, returncode=0), False
         return None, (out / "checkpoint.h5").is_file()
-    shutil.rmtree(out, ignore_errors=True)
-    out.mkdir(parents=True)
+    if out.is_dir() and any(out.iterdir()):
+        previous = out.with_name(out.name + ".previous")
+        shutil.rmtree(previous, ignore_errors=True)
+        out.rename(previous)
+    out.mkdir(parents=True, exist_ok=True)
     stamp.write_text(json.dumps(inputs, indent=1))
     return None, False
 

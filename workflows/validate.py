@@ -133,6 +133,7 @@ def validate_wave_reflection(out: Path) -> bool:
         "case": "wave_reflection", "criteria": "re-reflection <= 10 %; paddle mean within ±5 % of stroke; "
         "mean level change <= 0.5 % of depth; no particles lost", "passed": passed, "check": c.__dict__,
         "summary": run.summary}, indent=1))
+    wave_reflection.plot(run.out_dir, c, stroke=1.9464, period=7.0, path=out / "wave_reflection.png")
     print(f"wave_reflection: re-reflection {c.re_reflection:.3f} (against the target wave "
           f"{c.re_reflection_vs_target:.3f}), paddle mean {100 * c.paddle_mean_over_stroke:+.1f} % of stroke, "
           f"mean level {c.mean_level_change:+.3f} m ({c.mean_level_at_gauges:+.3f} m at the gauges less the waves' "

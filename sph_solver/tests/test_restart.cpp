@@ -66,6 +66,51 @@ TEST_P(Restart, MatchesUninterruptedRunBitForBit) {
   fs::remove_all(b);
 }
 
+// A piston scene restarts (its checkpoint once failed its own gauge-count check: the paddle's log is a series
+// the scene does not list) and continues the same run, though not yet bit for bit: from the first force
+// evaluation after the restart its derivatives differ in the last bits (eta 3e-7 m apart after 0.4 s, dp = 0.5 m),
+// with DBC walls and no absorption too, while the same scene with a sinusoidal paddle matches bit for bit.
+TEST(Restart, PistonSceneContinuesTheRun) {
+  const auto piston_scene = [] {
+    return load_scene(std::string(SPH_SCENES_DIR) + "/wave_reflection.toml",
+                      {"resolution.dp=0.5", "time.end=0.4", "output.gauge_interval=0.02", "output.snapshot_interval=0",
+                       "output.final_snapshot=false"});
+  };
+  const fs::path a = scratch("piston_straight"), b = scratch("piston_split");
+  Simulation straight(piston_scene(), RunOptions{a, 2});
+  ASSERT_EQ(straight.run(), 0);
+  RunOptions first{b, 2};
+  first.max_steps = 101;
+  Simulation part1(piston_scene(), first);
+  ASSERT_EQ(part1.run(), 4);
+  RunOptions second{b, 2};
+  second.restart = true;
+  Simulation part2(piston_scene(), second);
+  ASSERT_EQ(part2.run(), 0);
+
+  const auto& s1 = straight.gauges().series();
+  const auto& s2 = part2.gauges().series();
+  ASSERT_EQ(s1.size(), s2.size());
+  ASSERT_EQ(s1.back().spec.kind, GaugeSpec::Kind::Paddle);
+  for (std::size_t k = 0; k < s1.size(); ++k) {
+    ASSERT_EQ(s1[k].t.size(), s2[k].t.size()) << s1[k].spec.name;
+    for (std::size_t i = 0; i < s1[k].t.size(); ++i) {
+      EXPECT_NEAR(s1[k].t[i], s2[k].t[i], 1e-6) << s1[k].spec.name;
+      EXPECT_NEAR(s1[k].value[i], s2[k].value[i], 1e-5) << s1[k].spec.name << " at " << s1[k].t[i];
+    }
+    if (s1[k].spec.kind != GaugeSpec::Kind::Paddle) continue;
+    for (std::size_t i = 0; i < s1[k].t.size(); ++i) {
+      EXPECT_NEAR(s1[k].velocity[i], s2[k].velocity[i], 1e-6);
+      EXPECT_NEAR(s1[k].correction[i], s2[k].correction[i], 1e-6);
+      EXPECT_NEAR(s1[k].drift[i], s2[k].drift[i], 1e-6);
+    }
+  }
+  EXPECT_NEAR(straight.state().bodies.back().disp, part2.state().bodies.back().disp, 1e-7);
+  EXPECT_EQ(straight.state().t, part2.state().t);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
 TEST(Restart, RefusesAChangedScene) {
   const fs::path d = scratch("changed");
   RunOptions o{d, 1};

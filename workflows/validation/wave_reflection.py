@@ -94,3 +94,26 @@ def analyse(run_dir: Path, height: float, period: float, depth: float, stroke: f
                            mean_level_change=level - level0 - setup, mean_level_at_gauges=level - level0,
                            standing_wave_setup=setup, particles_lost=int(summary["particles_lost"]),
                            window=window, early_window=early)
+
+
+def plot(run_dir: Path, check: ReflectionCheck, stroke: float, period: float, path: Path,
+         gauge: str = "eta_a", paddle: str = "paddle") -> None:
+    """One gauge's elevation and the paddle's position (with its mean over two periods, against the ±5 % of
+    the stroke allowed) over the run, the analysis window shaded."""
+    import matplotlib.pyplot as plt
+    with h5py.File(run_dir / "gauges.h5", "r") as f:
+        t, eta = f[f"{gauge}/t"][:], f[f"{gauge}/value"][:]
+        tp, xp = f[f"{paddle}/t"][:], f[f"{paddle}/value"][:]
+    n = max(1, int(round(2 * period / (tp[1] - tp[0]))))
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    top.plot(t, eta, lw=0.6, label=f"{gauge} (SPH)")
+    top.set(ylabel="elevation (m)")
+    bottom.plot(tp, 100 * xp / stroke, lw=0.6, label="paddle position")
+    bottom.plot(tp[n - 1:], 100 * np.convolve(xp, np.ones(n) / n, "valid") / stroke, label="its mean over two periods")
+    bottom.axhspan(-5, 5, color="0.9", label="±5 % of the stroke")
+    bottom.set(xlabel="t (s)", ylabel="% of the stroke")
+    for ax in (top, bottom):
+        ax.axvspan(*check.window, color="C2", alpha=0.15, label="analysis window")
+        ax.legend(fontsize=7, loc="upper left")
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)

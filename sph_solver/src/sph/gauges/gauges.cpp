@@ -11,7 +11,6 @@ Gauges::Gauges(const Scene& scene, const std::vector<Body>& bodies) {
     series_.emplace_back();
     series_.back().spec = g;
   }
-  overtopped_.assign(series_.size(), 0.0);
   for (const auto& g : series_) any_overtopping_ |= g.spec.kind == GaugeSpec::Kind::Overtopping;
   for (std::size_t b = 1; b < bodies.size(); ++b) {
     if (!bodies[b].piston || bodies[b].gauge_body != b) continue;  // a layered paddle logs its gauge layer
@@ -23,6 +22,8 @@ Gauges::Gauges(const Scene& scene, const std::vector<Body>& bodies) {
     series_.emplace_back();
     series_.back().spec = spec;
   }
+  // One per series, paddle logs included: the checkpoint stores and checks one value per series.
+  overtopped_.assign(series_.size(), 0.0);
 }
 
 double Gauges::surface_level(const State& s, double x) {

@@ -21,6 +21,8 @@ namespace {
 using clock_type = std::chrono::steady_clock;
 // Per body: PistonWavemaker::State (its scalars, then the notches), gauge zero, displaced and its mean.
 constexpr std::size_t kPistonScalars = 11;
+static_assert(sizeof(PistonWavemaker::State) == (kPistonScalars + PistonWavemaker::kNotchValues) * sizeof(double),
+              "the checkpoint writes and reads each of PistonWavemaker::State's scalars by name: add a new one there");
 constexpr std::size_t kPistonValues = kPistonScalars + PistonWavemaker::kNotchValues + 3;
 
 // SIGINT or SIGTERM ends a run at the end of its step with a checkpoint, as --max-steps does, so that a long run
