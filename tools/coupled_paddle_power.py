@@ -1,0 +1,53 @@
+"""Where the coupled flume's T = 4 s deficit (issue 6) is made: the validation's coupled case at T = 4 s
+(`scene_for(4, MODE, dp=DP)`, H = 2 m, h = 10 m) with elevation gauges at 0.1 ... 1 L from the coupling section,
+each compared with the far field at the same x, and the force on the paddle. Prints the first harmonic of both
+models along the flume, the paddle's mean power <F'U'> (force and velocity less their means, over the 0.5 L
+and 1 L gauges' windows; the force is the fluid's on the wall, so the power into the water is minus it) and
+the linear energy flux 1/2 rho g a1^2 c_g of each gauge's a1.
+
+Run from the repository root: .venv/bin/python tools/coupled_paddle_power.py [MODE [DP]] (defaults flux_piston,
+0.2; about 10 minutes on 2 threads at dp = 0.2 m with the far field, 13 minutes at 0.15 m with it cached).
+Output in runs/exp/coupled_paddle_power/T4_MODE[_dpDP]/ (results.json; the stages are cached by their inputs).
+"""
+import json
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from workflows.analysis import fit_harmonics, group_velocity, wavelength
+from workflows.coupled import run_coupled
+from workflows.validation.coupled_flume import scene_for
+
+mode = sys.argv[1] if len(sys.argv) > 1 else "flux_piston"
+dp = float(sys.argv[2]) if len(sys.argv) > 2 else 0.2
+T, depth, rho, g = 4.0, 10.0, 1000.0, 9.81
+s = scene_for(T, mode, dp=dp)
+L = wavelength(T, depth)
+s["gauge"] = [{"name": f"eta_{f:g}L", "kind": "elevation", "x": f * L, "still_water_level": 10.0}
+              for f in (0.1, 0.25, 0.5, 0.75, 1.0)]
+s["gauge"].append({"name": "force_paddle", "kind": "force", "wall": "paddle"})
+s["scene"]["name"] += "_power"
+out = Path(f"runs/exp/coupled_paddle_power/T4_{mode}" + ("" if dp == 0.2 else f"_dp{dp:g}"))
+r = json.loads(run_coupled(s, out, progress=False, threads=2).read_text())
+cg = group_velocity(T, depth)
+print(f"L = {L:.2f} m, cg = {cg:.3f} m/s, SPH wall {r['sph_summary']['wall_time_s']:.0f} s")
+for x in r["gauges"]:
+    print(f"{x['name']:>9}: x {x['x_sph']:6.2f}  SPH a1 {x['amplitude_sph']:.4f}  RANS a1 {x['amplitude_rans']:.4f}"
+          f"  ratio {x['amplitude_ratio']:.3f}  dphi {x['phase_diff_deg']:+.1f}  window {x['window']}")
+with h5py.File(Path(r["near_field"]) / "gauges.h5") as f:
+    pad = next(v for v in f.values() if v.attrs.get("kind") == "paddle")
+    tp, up = pad["t"][()], pad["velocity"][()]
+    tf, fx = f["force_paddle/t"][()], f["force_paddle/value"][()]
+for name in ("eta_0.5L", "eta_1L"):
+    w = next(x for x in r["gauges"] if x["name"] == name)["window"]
+    sel = (tf >= w[0]) & (tf <= w[1])
+    u = np.interp(tf[sel], tp, up)
+    P = float(np.mean((fx[sel] - fx[sel].mean()) * (u - u.mean())))
+    fit = fit_harmonics(tf, fx - np.mean(fx), T, window=tuple(w))
+    print(f"window of {name} {w}: <F'U'> {P / 1e3:+.2f} kW/m (force on the wall: the power into the water is minus it); F1 {fit.amplitudes[0] / 1e3:.1f} kN/m")
+for x in r["gauges"]:
+    for who in ("sph", "rans"):
+        a = x[f"amplitude_{who}"]
+        print(f"{x['name']:>9} {who}: linear flux of a1 {0.5 * rho * g * a * a * cg / 1e3:.2f} kW/m")
