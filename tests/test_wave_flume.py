@@ -21,6 +21,7 @@ from workflows.validation import wave_flume, wave_reflection
 
 SCENES = REPO_ROOT / "scenes"
 H, T, DEPTH = 2.0, 7.0, 10.0
+STROKE = 1.9464  # Biesel, T = 7 s, h = 10 m
 SHORT_FLUME = ["resolution.dp=0.5", "time.end=35", "fluid=[{min=[0.0,0.0],max=[150.0,10.0]}]",
                "wall[0].max=[150.0,15.0]", "damping=[{x_start=120.0,x_end=150.0,strength=1.5}]"]
 
@@ -55,10 +56,9 @@ def test_flume_paddle_stays_centred_and_absorbs_quietly(flume_run: Path) -> None
         p = f["paddle"]
         assert p.attrs["kind"] == "paddle"
         x, corr, u = p["value"][:], p["correction"][:], p["velocity"][:]
-    stroke = 1.9464  # Biesel, T = 7 s, h = 10 m
     # Measured at H/dp = 4: mean +1.2 % of the stroke, correction rms 3.1 % of the largest paddle speed (DBC walls:
     # -0.02 %, 3.3 %).
-    assert abs(np.mean(x)) < 0.05 * stroke  # the full criterion (wave_reflection)
+    assert abs(np.mean(x)) < 0.05 * STROKE  # the full criterion (wave_reflection)
     assert np.sqrt(np.mean(corr**2)) < 0.1 * np.max(np.abs(u))  # absorption trims, it does not drive
 
 
@@ -82,7 +82,7 @@ def test_absorbing_paddle_facing_a_wall(tmp_path: Path) -> None:
     scene = SCENES / "wave_reflection.toml"
     run = run_sph(scene, out, ["resolution.dp=0.5", "time.end=84"], threads=2)
     assert run.ok
-    c = wave_reflection.analyse(out, height=H, period=T, depth=DEPTH, stroke=1.9464,
+    c = wave_reflection.analyse(out, height=H, period=T, depth=DEPTH, stroke=STROKE,
                                 gauges=["eta_a", "eta_b", "eta_c"], reflector_x=wave_reflection.reflector_x(scene),
                                 last_periods=4)
     assert c.particles_lost == 0
@@ -99,7 +99,7 @@ def test_absorbing_paddle_facing_a_wall(tmp_path: Path) -> None:
     assert c.re_reflection_vs_target < 0.10, c        # 10 % as well (0.073 with DBC walls)
     assert abs(c.paddle_mean_over_stroke) < 0.05, c   # the full criterion
     assert abs(c.mean_level_change) < 0.005 * DEPTH, c  # the full criterion
-    wave_reflection.plot(out, c, stroke=1.9464, period=T, path=tmp_path / "wave_reflection.png")
+    wave_reflection.plot(out, c, stroke=STROKE, period=T, path=tmp_path / "wave_reflection.png")
     assert (tmp_path / "wave_reflection.png").stat().st_size > 10_000
 
 

@@ -124,7 +124,8 @@ def validate_wave_flume(out: Path) -> bool:
 
 def validate_wave_reflection(out: Path) -> bool:
     run = run_case(SCENES / "wave_reflection.toml", RUNS / "wave_reflection")
-    c = wave_reflection.analyse(run.out_dir, height=2.0, period=7.0, depth=10.0, stroke=1.9464,
+    stroke = 1.9464  # Biesel's H / m1 at T = 7 s, h = 10 m
+    c = wave_reflection.analyse(run.out_dir, height=2.0, period=7.0, depth=10.0, stroke=stroke,
                                 gauges=["eta_a", "eta_b", "eta_c"],
                                 reflector_x=wave_reflection.reflector_x(SCENES / "wave_reflection.toml"))
     passed = (run.ok and c.re_reflection <= 0.10 and abs(c.paddle_mean_over_stroke) <= 0.05
@@ -133,7 +134,7 @@ def validate_wave_reflection(out: Path) -> bool:
         "case": "wave_reflection", "criteria": "re-reflection <= 10 %; paddle mean within ±5 % of stroke; "
         "mean level change <= 0.5 % of depth; no particles lost", "passed": passed, "check": c.__dict__,
         "summary": run.summary}, indent=1))
-    wave_reflection.plot(run.out_dir, c, stroke=1.9464, period=7.0, path=out / "wave_reflection.png")
+    wave_reflection.plot(run.out_dir, c, stroke=stroke, period=7.0, path=out / "wave_reflection.png")
     print(f"wave_reflection: re-reflection {c.re_reflection:.3f} (against the target wave "
           f"{c.re_reflection_vs_target:.3f}), paddle mean {100 * c.paddle_mean_over_stroke:+.1f} % of stroke, "
           f"mean level {c.mean_level_change:+.3f} m ({c.mean_level_at_gauges:+.3f} m at the gauges less the waves' "
