@@ -160,6 +160,7 @@ def load_bases(work: Path) -> dict[str, tuple[dict, bytes]]:
     coupled = tomllib.loads((SCENES / "coupled_flume.toml").read_text())
     coupled.pop("far_field")
     coupled["scene"].pop("type")
+    coupled["wall"][1]["motion"].pop("energy_calibration")  # the workflow's key, not the solver's
     biesel = copy.deepcopy(coupled)
     motion = biesel["wall"][1]["motion"]
     for key in ("coupling_mode", "transfer_correction"):

@@ -82,6 +82,22 @@ def test_second_run_does_no_work_and_sph_only_change_reruns_only_sph(flux_run, c
     assert profile["mean_level_change_over_depth"] < 0.015, profile["mean_level_change_over_depth"]
 
 
+@pytest.mark.slow
+def test_energy_calibration_puts_the_far_fields_flux_in(cache, tmp_path):
+    """The paddle's gain is set until its power is within 2 % of the far field's energy flux (the stream-function
+    wave of the far field's a1 at x_c); the wave it then makes still meets the quick case's tolerances.
+    Measured here (T = 7 s, H/dp = 4, 59 s per SPH run on 2 threads): target 34.40 kW/m (a1 = 1.022 m at x_c);
+    gains 1 / 1.036 / 1.074 gave 32.08 / 33.17 / 34.34 kW/m; SPH/RANS amplitude 1.005 at 0.5 L (0.966
+    uncalibrated), phase -0.6 degrees, paddle mean +1.2 % of the stroke, mean level 0.05 % of the depth."""
+    r = json.loads(run_coupled(quick_scene(energy_calibration=True), tmp_path, progress=False).read_text())
+    cal = r["energy_calibration"]
+    assert cal["converged"] and abs(cal["power_over_target"] - 1) <= 0.02, cal
+    assert cal["gains"][0] == 1.0 and cal["signal_gain"] == cal["gains"][-1], cal
+    assert 0.9 < cal["signal_gain"] < 1.3, cal
+    assert (Path(r["near_field"]) / "scene.toml").read_text().count("signal_gain") == (cal["signal_gain"] != 1.0)
+    check_physics(r)
+
+
 def test_scene_errors_are_named_before_any_run():
     s = quick_scene()
     s["wall"][1]["motion"]["depth"] = 12.0
@@ -97,6 +113,16 @@ def test_scene_errors_are_named_before_any_run():
     s = quick_scene()
     s["far_field"]["flume"]["gauges"] = {"eta_0.5L": 70.0}
     with pytest.raises(SceneError, match=r"far_field\.flume\.gauges\.eta_0\.5L clashes"):
+        plan_coupled(s)
+    with pytest.raises(SceneError, match=r"motion\.energy_calibration = 'yes': expected true or false"):
+        plan_coupled(quick_scene(energy_calibration="yes"))
+    with pytest.raises(SceneError, match=r"motion\.signal_gain is set by the coupled workflow"):
+        plan_coupled(quick_scene(signal_gain=1.1))
+    with pytest.raises(SceneError, match=r"energy_calibration works with coupling_mode = \"flux_piston\" only, not 'profile'"):
+        plan_coupled(quick_scene(energy_calibration=True, coupling_mode="profile"))
+    s = quick_scene(energy_calibration=True)
+    del s["wall"][1]["name"]
+    with pytest.raises(SceneError, match=r"energy_calibration needs the paddle named \(wall\[1\]\.name\)"):
         plan_coupled(s)
 
 

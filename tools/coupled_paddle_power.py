@@ -16,13 +16,14 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from workflows.analysis import fit_harmonics, group_velocity, wavelength
-from workflows.coupled import run_coupled
+from workflows.analysis import G, fit_harmonics, group_velocity, wavelength
+from workflows.analysis.stream_function_rienecker_fenton1981 import RHO
+from workflows.coupled import power_into_water, run_coupled
 from workflows.validation.coupled_flume import scene_for
 
 mode = sys.argv[1] if len(sys.argv) > 1 else "flux_piston"
 dp = float(sys.argv[2]) if len(sys.argv) > 2 else 0.2
-T, depth, rho, g = 4.0, 10.0, 1000.0, 9.81
+T, depth = 4.0, 10.0
 s = scene_for(T, mode, dp=dp)
 L = wavelength(T, depth)
 s["gauge"] = [{"name": f"eta_{f:g}L", "kind": "elevation", "x": f * L, "still_water_level": 10.0}
@@ -42,12 +43,10 @@ with h5py.File(Path(r["near_field"]) / "gauges.h5") as f:
     tf, fx = f["force_paddle/t"][()], f["force_paddle/value"][()]
 for name in ("eta_0.5L", "eta_1L"):
     w = next(x for x in r["gauges"] if x["name"] == name)["window"]
-    sel = (tf >= w[0]) & (tf <= w[1])
-    u = np.interp(tf[sel], tp, up)
-    P = float(np.mean((fx[sel] - fx[sel].mean()) * (u - u.mean())))
+    P = -power_into_water(tp, up, tf, fx, tuple(w))
     fit = fit_harmonics(tf, fx - np.mean(fx), T, window=tuple(w))
     print(f"window of {name} {w}: <F'U'> {P / 1e3:+.2f} kW/m (force on the wall: the power into the water is minus it); F1 {fit.amplitudes[0] / 1e3:.1f} kN/m")
 for x in r["gauges"]:
     for who in ("sph", "rans"):
         a = x[f"amplitude_{who}"]
-        print(f"{x['name']:>9} {who}: linear flux of a1 {0.5 * rho * g * a * a * cg / 1e3:.2f} kW/m")
+        print(f"{x['name']:>9} {who}: linear flux of a1 {0.5 * RHO * G * a * a * cg / 1e3:.2f} kW/m")

@@ -24,13 +24,13 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from workflows.analysis import fit_harmonics, group_velocity, piston_m1, wavelength  # noqa: E402
-from workflows.coupled import plan_coupled, standalone_sph_scene  # noqa: E402
+from workflows.analysis import G, fit_harmonics, group_velocity, piston_m1, wavelength  # noqa: E402
+from workflows.analysis.stream_function_rienecker_fenton1981 import RHO  # noqa: E402
+from workflows.coupled import plan_coupled, power_into_water, standalone_sph_scene  # noqa: E402
 from workflows.scene_file import apply_overrides  # noqa: E402
 from workflows.sph_run import run_sph_cached  # noqa: E402
 from workflows.validation.coupled_flume import scene_for  # noqa: E402
 
-RHO, G = 1000.0, 9.81
 STEPS_PER_L = 16
 GAUGES = range(1, int(1.25 * STEPS_PER_L) + 1)  # g01 ... g20: every L/16 to 1.25 L
 SNAPSHOTS_PER_PERIOD = 20
@@ -111,10 +111,9 @@ def main(argv: list[str]) -> None:
                   f"{column_a1[i] / (height / 2):15.3f}  {section_flux[i] / 1e3:11.2f}  {section_flux[i] / flux(a1[n]):8.3f}")
         paddle, force = f["paddle"], f["force_paddle"]
         tf, fx = force["t"][:], force["value"][:]
-        u = np.interp(tf, paddle["t"][:], paddle["velocity"][:])
+        paddle_t, paddle_u = paddle["t"][:], paddle["velocity"][:]
         x = fit_harmonics(paddle["t"][:], paddle["value"][:], period, window=window)
-    inside = (tf >= window[0]) & (tf < window[1])
-    power = -float(np.mean(fx[inside] * u[inside]))  # the force is the fluid's on the paddle
+    power = power_into_water(paddle_t, paddle_u, tf, fx, window)
     biesel = height / piston_m1(period, depth) / 2
     print(f"paddle amplitude {x.amplitudes[0]:.4f} m = {x.amplitudes[0] / biesel:.3f} of Biesel's S/2 = {biesel:.4f} m")
     half, one = a1[STEPS_PER_L // 2], a1[STEPS_PER_L]

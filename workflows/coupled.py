@@ -9,6 +9,12 @@ coupling section under the gauge's own name, and the paddle gets the coupling fi
 Each stage is cached by its inputs: the far field by `far_field.case_hash`, the SPH run by the hash of
 its resolved scene, the coupling data it reads and the solver binary. A second run of the same scene
 does no work; changing an SPH-only value reruns only the SPH stage.
+
+`motion.energy_calibration = true` (`flux_piston`, a regular far field) makes the SPH stage a short series of runs
+that sets the paddle's `signal_gain` so that the power the paddle puts into the water matches the far field's
+energy flux through the coupling section: that of the stream-function wave (Rienecker & Fenton 1981) with
+the far field's first harmonic at x_c. The first-order transfer kh/m1 matches the linear kinematics; a steep
+wave carries more flux than the linear flux of its first harmonic (1.15 times at T = 4 s, H = 2 m, h = 10 m).
 """
 from __future__ import annotations
 
@@ -26,12 +32,14 @@ import numpy as np
 import tomli_w
 
 from .analysis import fit_harmonics, group_velocity, phase_lag_from_fits, piston_m1, wavenumber, wrap_phase_deg
+from .analysis.stream_function_rienecker_fenton1981 import with_first_harmonic
 from .far_field import run_far_field
 from .far_field_scene import SceneError, plan
 from .sph_run import SphResult, SphRunError, run_sph_cached
 from .toolchain import find_sph
 
-__all__ = ["CoupledPlan", "CoupledStages", "GaugeComparison", "compare", "plan_coupled", "run_coupled", "run_stages"]
+__all__ = ["CoupledPlan", "CoupledStages", "GaugeComparison", "compare", "far_field_energy_flux", "paddle_power",
+           "plan_coupled", "power_into_water", "run_coupled", "run_stages"]
 
 
 @dataclass(frozen=True)
@@ -48,6 +56,7 @@ class CoupledPlan:
     period: float
     ramp_time: float            # the far field's generation ramp (s)
     mode: str
+    energy_calibration: bool    # set the paddle's signal_gain from its power against the far field's flux
 
 
 def _coupled_wall(scene: dict, source: str) -> int:
@@ -68,9 +77,19 @@ def plan_coupled(scene: dict, source: str = "scene") -> CoupledPlan:
     scene.get("scene", {}).pop("type", None)
     paddle = _coupled_wall(scene, source)
     motion = scene["wall"][paddle]["motion"]
-    for key in ("coupling_file", "coupling_x"):
+    for key in ("coupling_file", "coupling_x", "signal_gain"):
         if key in motion:
             raise SceneError(f"{source}: wall[{paddle}].motion.{key} is set by the coupled workflow; remove it")
+    calibrate = motion.pop("energy_calibration", False)
+    if not isinstance(calibrate, bool):
+        raise SceneError(f"{source}: wall[{paddle}].motion.energy_calibration = {calibrate!r}: expected true or false")
+    if calibrate and motion.get("coupling_mode", "flux_piston") != "flux_piston":
+        raise SceneError(f"{source}: wall[{paddle}].motion.energy_calibration works with coupling_mode = \"flux_piston\" "
+                         f"only, not {motion.get('coupling_mode')!r}: a layered paddle's power needs each layer's force "
+                         f"and velocity, which the solver does not log")
+    if calibrate and not scene["wall"][paddle].get("name"):
+        raise SceneError(f"{source}: wall[{paddle}].motion.energy_calibration needs the paddle named (wall[{paddle}].name): "
+                         f"its force gauge measures the power the paddle puts in")
     ff = copy.deepcopy(ff)
     ff.setdefault("scene", {}).update(type="far_field", name=f"{scene.get('scene', {}).get('name', 'coupled')}_far_field")
     wave = ff.get("wave", {})
@@ -102,7 +121,7 @@ def plan_coupled(scene: dict, source: str = "scene") -> CoupledPlan:
     return CoupledPlan(name=str(scene.get("scene", {}).get("name", "coupled")), far_field_scene=ff, sph_scene=scene,
                        paddle=paddle, face_x=face_x, x_c=x_c, gauges=gauges, depth=p.flume.wave.depth,
                        height=p.flume.wave.height, period=p.flume.wave.period, ramp_time=p.flume.wave.ramp_time,
-                       mode=str(motion.get("coupling_mode", "flux_piston")))
+                       mode=str(motion.get("coupling_mode", "flux_piston")), energy_calibration=calibrate)
 
 
 def standalone_sph_scene(p: CoupledPlan, theory: str = "biesel", height: float | None = None) -> dict:
@@ -110,7 +129,7 @@ def standalone_sph_scene(p: CoupledPlan, theory: str = "biesel", height: float |
     field's wave (or one of `height`), its other motion keys (absorption, drift) kept."""
     scene = copy.deepcopy(p.sph_scene)
     motion = scene["wall"][p.paddle]["motion"]
-    for key in ("coupling_mode", "transfer_correction"):
+    for key in ("coupling_mode", "transfer_correction", "signal_gain"):
         motion.pop(key, None)
     motion.update(theory=theory, height=p.height if height is None else height, period=p.period)
     return scene
@@ -141,11 +160,85 @@ def _coupling_digest(path: Path) -> str:
     return h.hexdigest()
 
 
-def _sph_stage(p: CoupledPlan, coupling: Path, threads: int | None) -> tuple[Path, SphResult | None]:
+def _sph_stage(p: CoupledPlan, coupling: Path, threads: int | None, gain: float = 1.0,
+               extra_gauges: tuple[dict, ...] = ()) -> tuple[Path, SphResult | None]:
     """The SPH run folder (cached): scene.toml and coupling.h5 beside the solver's outputs."""
     scene = copy.deepcopy(p.sph_scene)
     scene["wall"][p.paddle]["motion"].update(coupling_file="coupling.h5", coupling_x=p.x_c)
+    if gain != 1.0:
+        scene["wall"][p.paddle]["motion"]["signal_gain"] = gain
+    scene["gauge"] = scene.get("gauge", []) + list(extra_gauges)
     return run_sph_cached(scene, {"coupling.h5": (coupling, _coupling_digest(coupling))}, threads=threads)
+
+
+CALIBRATION_TOLERANCE = 0.02  # |paddle power / far-field flux - 1| accepted
+CALIBRATION_RUNS = 4          # at most; the last run is the stage's result either way
+CALIBRATION_GAUGE = "energy_calibration_paddle_force"
+
+
+def far_field_energy_flux(p: CoupledPlan, coupling: Path) -> tuple[float, float]:
+    """(a1, F): the far field's first harmonic at x_c (m, over its checks' window) and the mean energy flux (W/m)
+    of the stream-function wave with that a1 at the far field's period and depth."""
+    with h5py.File(coupling, "r") as f:
+        if "eta_x_c_first_harmonic_height" not in f["checks"].attrs or not p.period > 0:
+            raise SceneError(f"energy_calibration: {coupling} has no first harmonic at x_c; the calibration needs a "
+                             f"regular far-field wave")
+        a1 = 0.5 * float(f["checks"].attrs["eta_x_c_first_harmonic_height"])
+    return a1, with_first_harmonic(a1, p.period, p.depth).energy_flux()
+
+
+def paddle_power(p: CoupledPlan, gauges_h5: Path) -> tuple[float, tuple[float, float]]:
+    """Mean power the paddle puts into the water (W/m), -<F'U'> of the fluid's force on it and its velocity (less
+    their means) over the whole periods from when the far field's wave has settled at x_c to the run's end."""
+    with h5py.File(gauges_h5, "r") as f:
+        paddle = next(g for g in f.values() if g.attrs.get("kind") == "paddle")
+        t_p, u_p = paddle["t"][()], paddle["velocity"][()]
+        t_f, force = f[CALIBRATION_GAUGE]["t"][()], f[CALIBRATION_GAUGE]["value"][()]
+    t0, t1 = _settled_from(p, p.x_c), min(t_p[-1], t_f[-1])
+    periods = int((t1 - t0) // p.period)
+    if periods < 2:
+        raise SceneError(f"energy_calibration: under two settled periods at the paddle between t = {t0:.1f} s and the "
+                         f"end {t1:.1f} s; raise time.end")
+    window = (t1 - periods * p.period, t1)
+    return power_into_water(t_p, u_p, t_f, force, window), window
+
+
+def power_into_water(t_paddle: np.ndarray, u_paddle: np.ndarray, t_force: np.ndarray, force: np.ndarray,
+                     window: tuple[float, float]) -> float:
+    """-<F'U'> over the window (W/m): the fluid's force on the paddle (a force gauge's value) and the paddle's
+    velocity, each less its mean there, so that a slow drift of the paddle does not bias it."""
+    sel = (t_force >= window[0]) & (t_force <= window[1])
+    u = np.interp(t_force[sel], t_paddle, u_paddle)
+    return -float(np.mean((force[sel] - force[sel].mean()) * (u - u.mean())))
+
+
+def _calibrated_sph_stage(p: CoupledPlan, coupling: Path, threads: int | None) -> tuple[Path, SphResult | None, dict]:
+    """SPH runs at signal gains g_0 = 1, g_1 = sqrt(F/P_0), then secant steps in log P against log g, until the
+    paddle's power P is within CALIBRATION_TOLERANCE of the far field's flux F; each run is cached."""
+    a1, target = far_field_energy_flux(p, coupling)
+    gauge = {"name": CALIBRATION_GAUGE, "kind": "force", "wall": str(p.sph_scene["wall"][p.paddle]["name"])}
+    gains: list[float] = []
+    powers: list[float] = []
+    gain = 1.0
+    for _ in range(CALIBRATION_RUNS):
+        sph_dir, result = _sph_stage(p, coupling, threads, gain, (gauge,))
+        if json.loads((sph_dir / "summary.json").read_text()).get("status") != "ok":
+            break
+        power, window = paddle_power(p, sph_dir / "gauges.h5")
+        gains.append(gain)
+        powers.append(power)
+        if abs(power / target - 1) <= CALIBRATION_TOLERANCE or power <= 0:
+            break
+        exponent = 2.0
+        if len(gains) > 1 and gains[-1] != gains[-2] and powers[-2] > 0:
+            exponent = float(np.clip(np.log(powers[-1] / powers[-2]) / np.log(gains[-1] / gains[-2]), 1.0, 4.0))
+        gain = float(np.clip(gain * (target / power) ** (1 / exponent), 0.5, 2.0))
+    calibration = {"far_field_a1_x_c_m": a1, "target_flux_W_per_m": target, "gains": gains, "powers_W_per_m": powers,
+                   "signal_gain": gains[-1] if gains else gain,
+                   "power_over_target": powers[-1] / target if powers else None,
+                   "converged": bool(powers) and abs(powers[-1] / target - 1) <= CALIBRATION_TOLERANCE,
+                   "window": list(window) if powers else None}
+    return sph_dir, result, calibration
 
 
 @dataclass(frozen=True)
@@ -220,6 +313,7 @@ class CoupledStages:
     sph_dir: Path
     sph_summary: dict
     sph_cached: bool
+    calibration: dict | None  # energy_calibration's gains and powers (None: not asked for)
 
 
 def run_far_field_stage(scene: dict, out_dir: Path, progress: bool, source: str = "scene") -> tuple[CoupledPlan, Path]:
@@ -239,13 +333,17 @@ def run_stages(scene: dict, out_dir: Path, progress: bool, threads: int | None =
     folders are out_dir/far_field and out_dir/near_field (a link into the cache)."""
     p, coupling = run_far_field_stage(scene, out_dir, progress, source)
     ff_dir = coupling.parent
-    sph_dir, result = _sph_stage(p, coupling, threads)
+    calibration = None
+    if p.energy_calibration:
+        sph_dir, result, calibration = _calibrated_sph_stage(p, coupling, threads)
+    else:
+        sph_dir, result = _sph_stage(p, coupling, threads)
     _link(out_dir / "near_field", sph_dir)
     summary = json.loads((sph_dir / "summary.json").read_text())
     if summary.get("status") != "ok":
         raise SphRunError(f"SPH near field stopped: {summary.get('status')} (run folder {sph_dir})")
     return CoupledStages(plan=p, far_field_dir=ff_dir, coupling=coupling, sph_dir=sph_dir, sph_summary=summary,
-                         sph_cached=result is None)
+                         sph_cached=result is None, calibration=calibration)
 
 
 def write_json(path: Path, data: dict) -> Path:
@@ -263,7 +361,7 @@ def run_coupled(scene: dict, out_dir: Path, progress: bool, threads: int | None 
     p, summary = st.plan, st.sph_summary
     results = {"scene": p.name, "mode": p.mode, "wave": {"H": p.height, "T": p.period, "depth": p.depth},
                "far_field": str(st.far_field_dir), "near_field": str(st.sph_dir),
-               "sph_cached": st.sph_cached,
+               "sph_cached": st.sph_cached, "energy_calibration": st.calibration,
                "sph_summary": {k: summary.get(k) for k in ("status", "particles", "steps", "sim_time_s",
                                                            "wall_time_s", "particle_steps_per_s", "threads")},
                **compare(p, st.coupling, st.sph_dir / "gauges.h5")}

@@ -147,7 +147,8 @@ def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12
     """Both coupling modes at T = 4, 7, 12 s (H/dp = 10), and the transfer correction's proof: flux_piston at
     T = 4 s open loop (no absorption, whose feedback would make up part of the deficit) with and without the
     correction, the second generating m1/kh = 0.73 of the first (1 - m1/kh = 27 % under-generation), within 0.05.
-    `periods` and `modes` run a subset; the json keeps its rows of the cases not run (each names its commit)."""
+    The judged cases calibrate the paddle's power to the far field's energy flux (`energy_calibration`, a few SPH
+    runs each); the proof's two runs follow the signal as read. `periods` and `modes` run a subset; the json keeps its rows of the cases not run (each names its commit)."""
     from .coupled import run_coupled, write_json
     from .validation.coupled_flume import scene_for
     cases = ([(T, mode, True, True) for T in periods for mode in modes]
@@ -171,6 +172,10 @@ def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12
                "commit": commit, "amplitude_ratio": amp, "phase_diff_deg": phase, "paddle_mean_over_stroke": r["paddle_mean_over_stroke"],
                "mean_level_change_over_depth": r["mean_level_change_over_depth"], "run": str(RUNS / name),
                "sph_wall_time_s": r["sph_summary"]["wall_time_s"]}
+        if r.get("energy_calibration"):
+            cal = r["energy_calibration"]
+            row.update(signal_gain=cal["signal_gain"], paddle_power_over_flux=cal["power_over_target"],
+                       calibration_runs=len(cal["gains"]), calibration_converged=cal["converged"])
         if absorption:
             row["passed"] = (all(abs(a - 1) <= 0.05 for a in amp) and all(abs(p) <= 10 for p in phase)
                              and abs(r["paddle_mean_over_stroke"]) <= 0.05 and r["mean_level_change_over_depth"] <= 0.005)
@@ -191,6 +196,8 @@ def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12
               f"paddle mean {100 * r['paddle_mean_over_stroke']:+.1f} % stroke"
               + (f"; over the corrected run {row['amplitude_over_corrected'][0]:.3f}, {row['amplitude_over_corrected'][1]:.3f} "
                  f"(m1/kh = {row['predicted_m1_over_kh']:.3f})" if "amplitude_over_corrected" in row else "")
+              + (f"; signal gain {row['signal_gain']:.3f} after {row['calibration_runs']} runs, paddle power "
+                 f"{row['paddle_power_over_flux']:.3f} of the far field's flux" if "signal_gain" in row else "")
               + f" -> {verdict}")
     # A subset run keeps the json's rows of the cases it did not run (each row names the commit it ran at).
     target = out / "coupled_flume.json"
@@ -202,7 +209,8 @@ def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12
     write_json(target, {
         "case": "coupled_flume", "criteria": "SPH first harmonic at 0.5 L and 1 L within 5 % of the far field's, phase "
         "within 10 deg; paddle mean within 5 % of the stroke; mean level change <= 0.5 % of depth; open loop at T = 4 s: "
-        "the amplitude without the transfer correction over the amplitude with it = m1/kh +- 0.05", "passed": passed, "cases": rows})
+        "the amplitude without the transfer correction over the amplitude with it = m1/kh +- 0.05; the judged flux_piston "
+        "cases energy-calibrated (rows with signal_gain)", "passed": passed, "cases": rows})
     done = [r for r in rows if "amplitude_ratio" in r]
     fig, ax = plt.subplots(figsize=(6, 3.5))
     for mode, marker in (("flux_piston", "o"), ("profile", "s")):

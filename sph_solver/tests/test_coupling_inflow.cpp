@@ -154,6 +154,24 @@ TEST(CouplingInflow, ProfileLayersFollowTheLocalVelocity) {
   }
 }
 
+// The energy calibration's gain scales what the paddle follows in both modes, and nothing else: the absorption's
+// target stays the far field's wave.
+TEST(CouplingInflow, SignalGainScalesThePaddleSignalNotTheTarget) {
+  const LinearWave wave;
+  const std::string file = write_file(wave, 40, "owc_coupling_gain.h5");
+  for (const auto mode : {PistonSpec::CouplingMode::FluxPiston, PistonSpec::CouplingMode::Profile}) {
+    PistonSpec s = coupled(file, mode, true);
+    s.layer_z = 5;
+    const PistonWavemaker plain(s);
+    s.signal_gain = 1.15;
+    const PistonWavemaker gained(s);
+    const double a = amplitude([&](double t) { return plain.target_velocity(t); }, wave.T, 20);
+    const double b = amplitude([&](double t) { return gained.target_velocity(t); }, wave.T, 20);
+    EXPECT_NEAR(b / a, 1.15, 1e-9);
+    EXPECT_DOUBLE_EQ(gained.target_elevation(21.7, 1.3), plain.target_elevation(21.7, 1.3));
+  }
+}
+
 TEST(CouplingInflow, TargetElevationIsTheSectionsWaveDelayed) {
   const LinearWave wave;
   const PistonWavemaker p(coupled(write_file(wave, 40, "owc_coupling_eta.h5"), PistonSpec::CouplingMode::FluxPiston, true));
@@ -188,6 +206,8 @@ TEST(CouplingInflow, SceneChecksTheFileAgainstTheScene) {
             std::string::npos);
   EXPECT_NE(message(coupled_scene(file, 10, 30, "coupling_mode = \"inlet\"\n")).find("\"inlet\" is not valid; valid: flux_piston, profile"),
             std::string::npos);
+  EXPECT_NE(message(coupled_scene(file, 10, 30, "signal_gain = 3.0\n")).find("wall[1].motion.signal_gain"), std::string::npos)
+      << message(coupled_scene(file, 10, 30, "signal_gain = 3.0\n"));
 }
 
 // A mean current in the far field (Stokes drift, return flow, the set-up a ramped front carries) is not a

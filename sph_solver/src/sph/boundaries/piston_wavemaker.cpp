@@ -132,8 +132,8 @@ double PistonWavemaker::series_value(double t) const {
 
 double PistonWavemaker::coupled_signal(double t) const {
   const CouplingInflow& c = *spec_.coupling;
-  if (spec_.coupling_mode == PistonSpec::CouplingMode::Profile) return c.u(t, spec_.layer_z);
-  return transfer_ * c.flux(t) / (c.meta().depth + c.eta(t));
+  if (spec_.coupling_mode == PistonSpec::CouplingMode::Profile) return spec_.signal_gain * c.u(t, spec_.layer_z);
+  return spec_.signal_gain * transfer_ * c.flux(t) / (c.meta().depth + c.eta(t));
 }
 
 double PistonWavemaker::coupled_velocity(double t) const { return coupled_signal(t) - table_value(velocity_mean_, t); }

@@ -93,6 +93,9 @@ struct PistonSpec {
   std::shared_ptr<const CouplingInflow> coupling;  // Coupled: the far field at the paddle's rest position
   CouplingMode coupling_mode = CouplingMode::FluxPiston;
   bool transfer_correction = true;    // flux_piston: kh/m1 at the far field's wave period
+  // Coupled: the far field's paddle signal (both modes) times this; the workflow's energy calibration sets it so
+  // that the paddle puts the far field's energy flux into the water (1 = the signal as read)
+  double signal_gain = 1;
   double layer_z = 0;                 // profile: this layer's height above the bed (m)
   double gravity = 9.81;
   // A profile paddle is one body per particle row, each layer a wave-maker of its own.

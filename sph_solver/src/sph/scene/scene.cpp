@@ -356,6 +356,7 @@ void read_coupled_paddle(Section& m, PistonSpec& ps, const std::string& source) 
                          ? PistonSpec::CouplingMode::Profile
                          : PistonSpec::CouplingMode::FluxPiston;
   ps.transfer_correction = m.boolean("transfer_correction", true);
+  ps.signal_gain = m.number("signal_gain", 1, "(a factor on the far field's paddle signal)", 0.5, 2.0);
   if (std::abs(meta.depth - ps.depth) > 1e-6 * ps.depth)
     m.fail("depth", Section::fmt(ps.depth) + " m differs from the coupling file's depth " + Section::fmt(meta.depth) +
                         " m (" + fp.string() + "); the far field and the near field must share the still-water depth");
