@@ -121,6 +121,10 @@ def test_scene_errors_are_named_before_any_run():
     with pytest.raises(SceneError, match=r"energy_calibration works with coupling_mode = \"flux_piston\" only, not 'profile'"):
         plan_coupled(quick_scene(energy_calibration=True, coupling_mode="profile"))
     s = quick_scene(energy_calibration=True)
+    s["far_field"]["wave"]["theory"] = "irregular"
+    with pytest.raises(SceneError, match=r"energy_calibration needs a regular far-field wave"):
+        plan_coupled(s)
+    s = quick_scene(energy_calibration=True)
     del s["wall"][1]["name"]
     with pytest.raises(SceneError, match=r"energy_calibration needs the paddle named \(wall\[1\]\.name\)"):
         plan_coupled(s)

@@ -14,7 +14,7 @@ does no work; changing an SPH-only value reruns only the SPH stage.
 that sets the paddle's `signal_gain` so that the power the paddle puts into the water matches the far field's
 energy flux through the coupling section: that of the stream-function wave (Rienecker & Fenton 1981) with
 the far field's first harmonic at x_c. The first-order transfer kh/m1 matches the linear kinematics; a steep
-wave carries more flux than the linear flux of its first harmonic (1.15 times at T = 4 s, H = 2 m, h = 10 m).
+wave carries more flux than the linear flux of its first harmonic (1.137 times at H = 2 m, T = 4 s, h = 10 m).
 """
 from __future__ import annotations
 
@@ -90,6 +90,9 @@ def plan_coupled(scene: dict, source: str = "scene") -> CoupledPlan:
     if calibrate and not scene["wall"][paddle].get("name"):
         raise SceneError(f"{source}: wall[{paddle}].motion.energy_calibration needs the paddle named (wall[{paddle}].name): "
                          f"its force gauge measures the power the paddle puts in")
+    if calibrate and ff.get("wave", {}).get("theory") == "irregular":
+        raise SceneError(f"{source}: wall[{paddle}].motion.energy_calibration needs a regular far-field wave; "
+                         f"far_field.wave.theory is \"irregular\"")
     ff = copy.deepcopy(ff)
     ff.setdefault("scene", {}).update(type="far_field", name=f"{scene.get('scene', {}).get('name', 'coupled')}_far_field")
     wave = ff.get("wave", {})
