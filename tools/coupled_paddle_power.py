@@ -3,10 +3,11 @@
 each compared with the far field at the same x, and the force on the paddle. Prints the first harmonic of both
 models along the flume, the paddle's mean power <F'U'> (force and velocity less their means, over the 0.5 L
 and 1 L gauges' windows; the force is the fluid's on the wall, so the power into the water is minus it) and
-the linear energy flux 1/2 rho g a1^2 c_g of each gauge's a1.
+the linear energy flux 1/2 rho g a1^2 c_g of each gauge's a1. As the validation's case, flux_piston is
+energy-calibrated (a few SPH runs; the README's figures of this tool before that were the first, uncalibrated one).
 
 Run from the repository root: .venv/bin/python tools/coupled_paddle_power.py [MODE [DP]] (defaults flux_piston,
-0.2; about 10 minutes on 2 threads at dp = 0.2 m with the far field, 13 minutes at 0.15 m with it cached).
+0.2; about 6 minutes per SPH run on 2 threads at dp = 0.2 m, 13 minutes at 0.15 m, plus the far field's 3 minutes).
 Output in runs/exp/coupled_paddle_power/T4_MODE[_dpDP]/ (results.json; the stages are cached by their inputs).
 """
 import json
