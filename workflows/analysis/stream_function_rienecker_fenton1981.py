@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from .dispersion import G, group_velocity, wavenumber
 
 RHO = 1000.0  # kg/m³, the SPH and RANS water
@@ -61,13 +62,7 @@ class StreamFunctionWave:
 
     def velocity(self, x: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(u, w) in the wave's frame at (X, Z), Z from the bed (m/s)."""
-        u = -self.mean_speed * np.ones_like(z)
-        w = np.zeros_like(z)
-        for j, bj in enumerate(self.b, start=1):
-            jk = j * self.k
-            ch, sh = _cosh_ratio(jk, z, self.depth), _sinh_ratio(jk, z, self.depth)
-            u = u + jk * bj * ch * np.cos(jk * x)
-            w = w + jk * bj * sh * np.sin(jk * x)
+        _, u, w = _flow(self.k, self.mean_speed, self.b, self.depth, x, z)
         return u, w
 
     def energy_flux(self, phases: int = 256, points: int = 48) -> float:
@@ -91,32 +86,37 @@ class StreamFunctionWave:
         return 0.5 * RHO * G * self.first_harmonic_amplitude**2 * float(group_velocity(self.period, self.depth))
 
     def flux_ratio(self) -> float:
-        """F / (½ρg a₁² c_g): 1 for a small wave, 1.137 at H = 2 m, T = 4 s, h = 10 m (ka = 0.26)."""
+        """F / (½ρg a₁² c_g): 1 for a small wave, 1.137 at H = 2 m, T = 4 s, h = 10 m (ka = 0.25)."""
         return self.energy_flux() / self.linear_flux_of_first_harmonic()
 
 
-def _sinh_ratio(jk: float, z: np.ndarray, h: float) -> np.ndarray:
+def _sinh_ratio(jk: np.ndarray, z: np.ndarray, h: float) -> np.ndarray:
     """sinh(jkZ)/cosh(jkh) without overflow (jkh reaches 100 at N = 24 in deep water)."""
     return (np.exp(jk * (z - h)) - np.exp(-jk * (z + h))) / (1 + np.exp(-2 * jk * h))
 
 
-def _cosh_ratio(jk: float, z: np.ndarray, h: float) -> np.ndarray:
+def _cosh_ratio(jk: np.ndarray, z: np.ndarray, h: float) -> np.ndarray:
     return (np.exp(jk * (z - h)) + np.exp(-jk * (z + h))) / (1 + np.exp(-2 * jk * h))
+
+
+def _flow(k: float, mean_speed: float, b: np.ndarray, depth: float, x: np.ndarray,
+          z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(ψ, u = ∂ψ/∂Z, w = −∂ψ/∂X) in the wave's frame at points (X, Z) of one shape, Z from the bed."""
+    jk = k * np.arange(1, len(b) + 1).reshape((-1,) + (1,) * np.ndim(z))
+    sh, ch = _sinh_ratio(jk, z, depth), _cosh_ratio(jk, z, depth)
+    cos, sin = np.cos(jk * x), np.sin(jk * x)
+    bj = b.reshape(jk.shape)
+    psi = -mean_speed * z + (bj * sh * cos).sum(0)
+    u = -mean_speed + (jk * bj * ch * cos).sum(0)
+    w = (jk * bj * sh * sin).sum(0)
+    return psi, u, w
 
 
 def _residuals(v: np.ndarray, height: float, omega: float, depth: float, n: int) -> np.ndarray:
     k, mean_speed, bern = v[0], v[1], v[2]
     b, eta = v[3:3 + n], v[3 + n:]
     z = depth + eta
-    x = np.arange(n + 1) * np.pi / (k * n)
-    j = np.arange(1, n + 1)
-    jk = j * k
-    sh = np.stack([_sinh_ratio(q, z, depth) for q in jk])   # (N, N + 1)
-    ch = np.stack([_cosh_ratio(q, z, depth) for q in jk])
-    cos, sin = np.cos(np.outer(jk, x)), np.sin(np.outer(jk, x))
-    psi = -mean_speed * z + (b[:, None] * sh * cos).sum(0)
-    u = -mean_speed + ((jk * b)[:, None] * ch * cos).sum(0)
-    w = ((jk * b)[:, None] * sh * sin).sum(0)
+    psi, u, w = _flow(k, mean_speed, b, depth, np.arange(n + 1) * np.pi / (k * n), z)
     c = omega / k
     weights = np.where((np.arange(n + 1) == 0) | (np.arange(n + 1) == n), 0.5, 1.0)
     return np.concatenate([
@@ -145,7 +145,6 @@ def _newton(v: np.ndarray, height: float, omega: float, depth: float, n: int) ->
     tol = 1e-10 * G * depth
     r = f(v)
     for _ in range(30):
-
         if not np.all(np.isfinite(r)):
             return None
         if np.max(np.abs(r)) < tol:
