@@ -15,10 +15,11 @@ import copy
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from workflows import scene_file
-from workflows.coupled import plan_coupled, run_coupled
+from workflows.coupled import plan_coupled, power_into_water, run_coupled
 from workflows.far_field_scene import SceneError
 
 SCENE = Path(__file__).parents[1] / "scenes" / "coupled_flume.toml"
@@ -98,6 +99,27 @@ def test_energy_calibration_puts_the_far_fields_flux_in(cache, tmp_path):
     check_physics(r)
 
 
+def test_paddle_power_sums_its_layers_and_ignores_a_drift_against_the_thrust():
+    """Three layers with forces F_b = F0_b - c_b u_b' (F0_b hydrostatic, hundreds of kN/m) and velocities
+    u_b = U_b cos(wt) plus a common slow drift: the power is sum_b c_b U_b^2 / 2 exactly over whole periods;
+    -<F u> without the means taken off would read the drift's work against the thrust, F0 x drift."""
+    T, drift = 4.0, 0.01
+    t = np.arange(0.0, 40.0, T / 200)
+    w = 2 * np.pi / T
+    c, amp, f0 = np.array([800.0, 500.0, 200.0]), np.array([0.5, 0.8, 1.2]), np.array([3e5, 1.5e5, 4e4])
+    wave = amp * np.cos(w * t)[:, None]
+    u = wave + drift
+    force = f0 - c * wave
+    window = (8.0, 8.0 + 6 * T - T / 200)
+    expected = float(np.sum(c * amp**2 / 2))
+    assert power_into_water(t, force, u, window) == pytest.approx(expected, rel=1e-3)
+    biased = -float(np.mean(np.sum(force * u, axis=1)[(t >= window[0]) & (t <= window[1])]))
+    assert abs(biased - expected) > 10 * expected  # what the covariance keeps out
+    # One body (a piston) feeling the layers' total force and moving as the first layer.
+    piston = power_into_water(t, force.sum(axis=1, keepdims=True), u[:, :1], window)
+    assert piston == pytest.approx(float(np.sum(c * amp) * amp[0] / 2), rel=1e-3)
+
+
 def test_scene_errors_are_named_before_any_run():
     s = quick_scene()
     s["wall"][1]["motion"]["depth"] = 12.0
@@ -118,15 +140,9 @@ def test_scene_errors_are_named_before_any_run():
         plan_coupled(quick_scene(energy_calibration="yes"))
     with pytest.raises(SceneError, match=r"motion\.signal_gain is set by the coupled workflow"):
         plan_coupled(quick_scene(signal_gain=1.1))
-    with pytest.raises(SceneError, match=r"energy_calibration works with coupling_mode = \"flux_piston\" only, not 'profile'"):
-        plan_coupled(quick_scene(energy_calibration=True, coupling_mode="profile"))
     s = quick_scene(energy_calibration=True)
     s["far_field"]["wave"]["theory"] = "irregular"
     with pytest.raises(SceneError, match=r"energy_calibration needs a regular far-field wave"):
-        plan_coupled(s)
-    s = quick_scene(energy_calibration=True)
-    del s["wall"][1]["name"]
-    with pytest.raises(SceneError, match=r"energy_calibration needs the paddle named \(wall\[1\]\.name\)"):
         plan_coupled(s)
 
 

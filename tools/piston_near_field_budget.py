@@ -1,7 +1,7 @@
 """Where the SPH piston flume loses wave height at T = 4 s (issue 6's T = 4 s deficit): the SPH part of the
 coupled flume of `make validate CASES=coupled_flume` at period T (`scene_for(T)`), its paddle an absorbing
-Biesel piston of the far field's wave, with elevation gauges every L/16 from the paddle to 1.25 L and the
-force on the paddle, and particle snapshots every T/20. Prints, along the flume, the first harmonic (and
+Biesel piston of the far field's wave, with elevation gauges every L/16 from the paddle to 1.25 L (the paddle's
+log has the force on it), and particle snapshots every T/20. Prints, along the flume, the first harmonic (and
 the second's share) read by the elevation gauge and by the water volume of a 1 m column of particles (an
 independent gauge: no kernel, no threshold), and the mean energy flux through the section computed from the
 particles, sum V (p + rho |u|^2 / 2 + rho g (z - h)) u over the column, against the linear flux
@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from workflows.analysis import G, fit_harmonics, group_velocity, piston_m1, wavelength  # noqa: E402
 from workflows.analysis.stream_function_rienecker_fenton1981 import RHO  # noqa: E402
-from workflows.coupled import plan_coupled, power_into_water, standalone_sph_scene  # noqa: E402
+from workflows.coupled import paddle_log, plan_coupled, power_into_water, standalone_sph_scene  # noqa: E402
 from workflows.scene_file import apply_overrides  # noqa: E402
 from workflows.sph_run import run_sph_cached  # noqa: E402
 from workflows.validation.coupled_flume import scene_for  # noqa: E402
@@ -44,8 +44,7 @@ def budget_scene(period: float, height: float | None, theory: str) -> tuple[dict
     scene = standalone_sph_scene(p, theory, height)
     length = float(wavelength(period, depth))
     scene["gauge"] = ([{"name": f"g{n:02d}", "kind": "elevation", "x": p.face_x + n * length / STEPS_PER_L,
-                        "still_water_level": depth} for n in GAUGES]
-                      + [{"name": "force_paddle", "kind": "force", "wall": scene["wall"][p.paddle]["name"]}])
+                        "still_water_level": depth} for n in GAUGES])
     scene["output"]["snapshot_interval"] = period / SNAPSHOTS_PER_PERIOD
     scene["scene"].update(name=f"piston_budget_T{period:g}_H{height:g}_{theory}",
                           description=f"SPH-only piston flume of the coupled flume's geometry, T = {period:g} s, H = {height:g} m")
@@ -109,11 +108,9 @@ def main(argv: list[str]) -> None:
             a1[n] = fit.amplitudes[0]
             print(f"  {n / STEPS_PER_L:.4f}  {a1[n] / (height / 2):14.3f}  {fit.amplitudes[1] / a1[n]:5.3f}  "
                   f"{column_a1[i] / (height / 2):15.3f}  {section_flux[i] / 1e3:11.2f}  {section_flux[i] / flux(a1[n]):8.3f}")
-        paddle, force = f["paddle"], f["force_paddle"]
-        tf, fx = force["t"][:], force["value"][:]
-        paddle_t, paddle_u = paddle["t"][:], paddle["velocity"][:]
+        paddle = paddle_log(f)
         x = fit_harmonics(paddle["t"][:], paddle["value"][:], period, window=window)
-    power = power_into_water(paddle_t, paddle_u, tf, fx, window)
+        power = power_into_water(paddle["t"][:], paddle["layer_force"][:], paddle["layer_velocity"][:], window)
     biesel = height / piston_m1(period, depth) / 2
     print(f"paddle amplitude {x.amplitudes[0]:.4f} m = {x.amplitudes[0] / biesel:.3f} of Biesel's S/2 = {biesel:.4f} m")
     half, one = a1[STEPS_PER_L // 2], a1[STEPS_PER_L]

@@ -10,7 +10,7 @@ Each stage is cached by its inputs: the far field by `far_field.case_hash`, the 
 its resolved scene, the coupling data it reads and the solver binary. A second run of the same scene
 does no work; changing an SPH-only value reruns only the SPH stage.
 
-`motion.energy_calibration = true` (`flux_piston`, a regular far field) makes the SPH stage a short series of runs
+`motion.energy_calibration = true` (either mode, a regular far field) makes the SPH stage a short series of runs
 that sets the paddle's `signal_gain` so that the power the paddle puts into the water matches the far field's
 energy flux through the coupling section: that of the stream-function wave (Rienecker & Fenton 1981) with
 the far field's first harmonic at x_c. The first-order transfer kh/m1 matches the linear kinematics; a steep
@@ -38,8 +38,8 @@ from .far_field_scene import SceneError, plan
 from .sph_run import SphResult, SphRunError, run_sph_cached
 from .toolchain import find_sph
 
-__all__ = ["CoupledPlan", "CoupledStages", "GaugeComparison", "compare", "far_field_energy_flux", "paddle_power",
-           "plan_coupled", "power_into_water", "run_coupled", "run_stages"]
+__all__ = ["CoupledPlan", "CoupledStages", "GaugeComparison", "compare", "far_field_energy_flux", "paddle_log",
+           "paddle_power", "plan_coupled", "power_into_water", "run_coupled", "run_stages"]
 
 
 @dataclass(frozen=True)
@@ -83,13 +83,6 @@ def plan_coupled(scene: dict, source: str = "scene") -> CoupledPlan:
     calibrate = motion.pop("energy_calibration", False)
     if not isinstance(calibrate, bool):
         raise SceneError(f"{source}: wall[{paddle}].motion.energy_calibration = {calibrate!r}: expected true or false")
-    if calibrate and motion.get("coupling_mode", "flux_piston") != "flux_piston":
-        raise SceneError(f"{source}: wall[{paddle}].motion.energy_calibration works with coupling_mode = \"flux_piston\" "
-                         f"only, not {motion.get('coupling_mode')!r}: a layered paddle's power needs each layer's force "
-                         f"and velocity, which the solver does not log")
-    if calibrate and not scene["wall"][paddle].get("name"):
-        raise SceneError(f"{source}: wall[{paddle}].motion.energy_calibration needs the paddle named (wall[{paddle}].name): "
-                         f"its force gauge measures the power the paddle puts in")
     if calibrate and ff.get("wave", {}).get("theory") == "irregular":
         raise SceneError(f"{source}: wall[{paddle}].motion.energy_calibration needs a regular far-field wave; "
                          f"far_field.wave.theory is \"irregular\"")
@@ -163,20 +156,18 @@ def _coupling_digest(path: Path) -> str:
     return h.hexdigest()
 
 
-def _sph_stage(p: CoupledPlan, coupling: Path, threads: int | None, gain: float = 1.0,
-               extra_gauges: tuple[dict, ...] = ()) -> tuple[Path, SphResult | None]:
+def _sph_stage(p: CoupledPlan, coupling: Path, threads: int | None,
+               gain: float = 1.0) -> tuple[Path, SphResult | None]:
     """The SPH run folder (cached): scene.toml and coupling.h5 beside the solver's outputs."""
     scene = copy.deepcopy(p.sph_scene)
     scene["wall"][p.paddle]["motion"].update(coupling_file="coupling.h5", coupling_x=p.x_c)
     if gain != 1.0:
         scene["wall"][p.paddle]["motion"]["signal_gain"] = gain
-    scene["gauge"] = scene.get("gauge", []) + list(extra_gauges)
     return run_sph_cached(scene, {"coupling.h5": (coupling, _coupling_digest(coupling))}, threads=threads)
 
 
 CALIBRATION_TOLERANCE = 0.02  # |paddle power / far-field flux - 1| accepted
 CALIBRATION_RUNS = 4          # at most; the last run is the stage's result either way
-CALIBRATION_GAUGE = "energy_calibration_paddle_force"
 
 
 def far_field_energy_flux(p: CoupledPlan, coupling: Path) -> tuple[float, float]:
@@ -190,41 +181,45 @@ def far_field_energy_flux(p: CoupledPlan, coupling: Path) -> tuple[float, float]
     return a1, with_first_harmonic(a1, p.period, p.depth).energy_flux()
 
 
+def paddle_log(f: h5py.File) -> h5py.Group:
+    """The paddle's log in an open gauges.h5 (the solver writes one per wave-maker; a coupled scene has one)."""
+    return next(g for g in f.values() if g.attrs.get("kind") == "paddle")
+
+
 def paddle_power(p: CoupledPlan, gauges_h5: Path) -> tuple[float, tuple[float, float]]:
-    """Mean power the paddle puts into the water (W/m), -<F'U'> of the fluid's force on it and its velocity (less
-    their means) over the whole periods from when the far field's wave has settled at x_c to the run's end."""
+    """Mean power the paddle puts into the water (W/m, `power_into_water`) over the whole periods from when the
+    far field's wave has settled at x_c to the run's end."""
     with h5py.File(gauges_h5, "r") as f:
-        paddle = next(g for g in f.values() if g.attrs.get("kind") == "paddle")
-        t_p, u_p = paddle["t"][()], paddle["velocity"][()]
-        t_f, force = f[CALIBRATION_GAUGE]["t"][()], f[CALIBRATION_GAUGE]["value"][()]
-    t0, t1 = _settled_from(p, p.x_c), min(t_p[-1], t_f[-1])
+        paddle = paddle_log(f)
+        t, force, velocity = paddle["t"][()], paddle["layer_force"][()], paddle["layer_velocity"][()]
+    t0, t1 = _settled_from(p, p.x_c), t[-1]
     periods = int((t1 - t0) // p.period)
     if periods < 2:
         raise SceneError(f"energy_calibration: under two settled periods at the paddle between t = {t0:.1f} s and the "
                          f"end {t1:.1f} s; raise time.end")
     window = (t1 - periods * p.period, t1)
-    return power_into_water(t_p, u_p, t_f, force, window), window
+    return power_into_water(t, force, velocity, window), window
 
 
-def power_into_water(t_paddle: np.ndarray, u_paddle: np.ndarray, t_force: np.ndarray, force: np.ndarray,
+def power_into_water(t: np.ndarray, layer_force: np.ndarray, layer_velocity: np.ndarray,
                      window: tuple[float, float]) -> float:
-    """-<F'U'> over the window (W/m): the fluid's force on the paddle (a force gauge's value) and the paddle's
-    velocity, each less its mean there, so that a slow drift of the paddle does not bias it."""
-    sel = (t_force >= window[0]) & (t_force <= window[1])
-    u = np.interp(t_force[sel], t_paddle, u_paddle)
-    return -float(np.mean((force[sel] - force[sel].mean()) * (u - u.mean())))
+    """-sum_b <F_b' u_b'> over the window (W/m): for each body of the paddle (a column of the paddle log's
+    layer_force and layer_velocity: one, or a layered paddle's rows) the fluid's force on it and its velocity,
+    each less its mean there, so that a slow drift of the paddle against the hydrostatic thrust does not bias it."""
+    sel = (t >= window[0]) & (t <= window[1])
+    f, u = layer_force[sel], layer_velocity[sel]
+    return -float(np.sum(np.mean((f - f.mean(axis=0)) * (u - u.mean(axis=0)), axis=0)))
 
 
 def _calibrated_sph_stage(p: CoupledPlan, coupling: Path, threads: int | None) -> tuple[Path, SphResult | None, dict]:
     """SPH runs at signal gains g_0 = 1, g_1 = sqrt(F/P_0), then secant steps in log P against log g, until the
     paddle's power P is within CALIBRATION_TOLERANCE of the far field's flux F; each run is cached."""
     a1, target = far_field_energy_flux(p, coupling)
-    gauge = {"name": CALIBRATION_GAUGE, "kind": "force", "wall": str(p.sph_scene["wall"][p.paddle]["name"])}
     gains: list[float] = []
     powers: list[float] = []
     gain = 1.0
     for _ in range(CALIBRATION_RUNS):
-        sph_dir, result = _sph_stage(p, coupling, threads, gain, (gauge,))
+        sph_dir, result = _sph_stage(p, coupling, threads, gain)
         if json.loads((sph_dir / "summary.json").read_text()).get("status") != "ok":
             break
         power, window = paddle_power(p, sph_dir / "gauges.h5")
@@ -289,7 +284,7 @@ def compare(p: CoupledPlan, coupling: Path, gauges_h5: Path) -> dict:
                 amplitude_ratio=float(fs_fit.amplitudes[0] / ff_fit.amplitudes[0]),
                 phase_diff_deg=float(wrap_phase_deg(phase_lag_from_fits(ff_fit, fs_fit) - shift)),
                 mean_sph=float(fs_fit.mean), window=fs_fit.window))
-        paddle = next(g for g in fs.values() if g.attrs.get("kind") == "paddle")
+        paddle = paddle_log(fs)
         t_p, x_p = paddle["t"][()], paddle["value"][()]
         lo, hi = rows[0].window[0], rows[-1].window[1]
         sel = (t_p >= lo) & (t_p <= hi)

@@ -209,8 +209,8 @@ def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12
     write_json(target, {
         "case": "coupled_flume", "criteria": "SPH first harmonic at 0.5 L and 1 L within 5 % of the far field's, phase "
         "within 10 deg; paddle mean within 5 % of the stroke; mean level change <= 0.5 % of depth; open loop at T = 4 s: "
-        "the amplitude without the transfer correction over the amplitude with it = m1/kh +- 0.05; the judged flux_piston "
-        "cases energy-calibrated (rows with signal_gain)", "passed": passed, "cases": rows})
+        "the amplitude without the transfer correction over the amplitude with it = m1/kh +- 0.05; the judged cases "
+        "energy-calibrated (rows with signal_gain)", "passed": passed, "cases": rows})
     done = [r for r in rows if "amplitude_ratio" in r]
     fig, ax = plt.subplots(figsize=(6, 3.5))
     for mode, marker in (("flux_piston", "o"), ("profile", "s")):

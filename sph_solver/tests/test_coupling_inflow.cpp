@@ -11,6 +11,7 @@
 #include "sph/coupling/coupling_inflow.hpp"
 #include "sph/io/hdf5_file.hpp"
 #include "sph/scene/scene.hpp"
+#include "sph/sim/simulation.hpp"
 
 using namespace sph;
 
@@ -208,6 +209,54 @@ TEST(CouplingInflow, SceneChecksTheFileAgainstTheScene) {
             std::string::npos);
   EXPECT_NE(message(coupled_scene(file, 10, 30, "signal_gain = 3.0\n")).find("wall[1].motion.signal_gain"), std::string::npos)
       << message(coupled_scene(file, 10, 30, "signal_gain = 3.0\n"));
+}
+
+// The paddle log's per-body force and velocity, from which the workflow takes the power a paddle puts in: one
+// column for a flux piston, one per particle row for a layered paddle, each row's force summing to the force
+// gauge's on the whole paddle, each velocity its row's own (a layered paddle's rows follow u(z)).
+TEST(CouplingInflow, PaddleLogsTheForceAndVelocityOfEachLayer) {
+  LinearWave wave;
+  wave.a = 0.3;
+  const std::string file = write_file(wave, 40, "owc_coupling_layers.h5");
+  const std::string gauge = "[[gauge]]\nname = \"paddle_force\"\nkind = \"force\"\nwall = \"paddle\"\n";
+  for (const std::string mode : {"flux_piston", "profile"}) {
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("owc_layers_" + mode);
+    std::filesystem::remove_all(dir);
+    RunOptions opt{dir, 2};
+    opt.max_steps = 1500;
+    const std::string scene = coupled_scene(file, 10, 30, "coupling_mode = \"" + mode + "\"\nramp_periods = 0.25\n" +
+                                            "[output]\ngauge_interval = 0.02\n" + gauge);
+    Simulation sim(parse_scene(scene, mode + ".toml"), opt);
+    sim.run();
+    const auto& series = sim.gauges().series();
+    const auto force = std::find_if(series.begin(), series.end(), [](auto& g) { return g.spec.name == "paddle_force"; });
+    const auto paddle = std::find_if(series.begin(), series.end(), [](auto& g) { return g.spec.kind == GaugeSpec::Kind::Paddle; });
+    ASSERT_NE(force, series.end());
+    ASSERT_NE(paddle, series.end());
+    const std::size_t rows = mode == "profile" ? 28 : 1;  // the paddle's 14 m at dp = 0.5 m
+    ASSERT_EQ(paddle->layer_bodies.size(), rows) << mode;
+    ASSERT_GT(paddle->t.size(), 10u);
+    ASSERT_EQ(paddle->layer_force.size(), rows * paddle->t.size()) << mode;
+    ASSERT_EQ(paddle->layer_velocity.size(), rows * paddle->t.size()) << mode;
+    ASSERT_EQ(force->t, paddle->t);
+    double dry = 0, spread = 0;
+    for (std::size_t k = 0; k < paddle->t.size(); ++k) {
+      double sum = 0;
+      for (std::size_t l = 0; l < rows; ++l) sum += paddle->layer_force[k * rows + l];
+      EXPECT_NEAR(sum, force->value[k], 1e-4 * std::abs(force->value[k]) + 1.0) << mode << " t = " << paddle->t[k];
+      if (rows > 1) {
+        dry = std::max(dry, std::abs(paddle->layer_force[k * rows + rows - 1]));  // the top row, 4 m above the water
+        spread = std::max(spread, std::abs(paddle->layer_velocity[k * rows + 19] - paddle->layer_velocity[k * rows + 1]));
+      }
+    }
+    EXPECT_LT(std::abs(force->value.back()), 1e6);
+    EXPECT_GT(std::abs(force->value.back()), 1e5) << "the hydrostatic thrust on the paddle is 0.5 rho g h^2 = 490 kN/m";
+    if (rows > 1) {
+      EXPECT_EQ(dry, 0.0);
+      EXPECT_GT(spread, 0.05) << "the rows below the surface and at the bed should follow different u(z)";
+    }
+    std::filesystem::remove_all(dir);
+  }
 }
 
 // A mean current in the far field (Stokes drift, return flow, the set-up a ramped front carries) is not a

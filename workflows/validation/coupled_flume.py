@@ -37,11 +37,10 @@ def scene_for(period: float, mode: str = "flux_piston", transfer_correction: boo
         g["x"] *= f
     s["far_field"]["wave"]["period"] = period
     motion = s["wall"][1]["motion"]
-    # The flux piston's judged cases calibrate the paddle's power to the far field's energy flux; the transfer
-    # correction's proof (open loop, with and without kh/m1) measures the signal as read, and the layered paddle
-    # cannot be calibrated yet (its power is not logged).
+    # The judged cases calibrate the paddle's power to the far field's energy flux; the transfer correction's
+    # proof (open loop, with and without kh/m1) measures the signal as read.
     motion.update(coupling_mode=mode, transfer_correction=transfer_correction,
-                  energy_calibration=transfer_correction and absorption and mode == "flux_piston")
+                  energy_calibration=transfer_correction and absorption)
     if not absorption:
         motion["absorption"] = "none"
     if dp is not None:

@@ -21,6 +21,9 @@ Gauges::Gauges(const Scene& scene, const std::vector<Body>& bodies) {
     spec.position = {bodies[b].face_x, 0};
     series_.emplace_back();
     series_.back().spec = spec;
+    for (std::size_t l = 1; l < bodies.size(); ++l)
+      if (bodies[l].piston && bodies[l].gauge_body == b) series_.back().layer_bodies.push_back(l);
+    any_paddle_ = true;
   }
   // One per series, paddle logs included: the checkpoint stores and checks one value per series.
   overtopped_.assign(series_.size(), 0.0);
@@ -89,6 +92,14 @@ void Gauges::sample(const State& s) {
   // and zero elsewhere, then summed over ranks in one reduction; the surge front is a maximum.
   const auto here = [&](double x) { return !s.slabs || s.slabs->owns_x(x); };
   std::vector<double> v(2 * series_.size(), 0.0);
+  // The paddles' forces per body, summed over ranks with the rest (after the two values per gauge).
+  if (any_paddle_) {
+    const std::vector<Vec2> f = body_forces(s.physics, s.grid, s.p, s.scratch.wall_rho_other, s.bodies.size(),
+                                               s.owned_begin(), s.owned_end());
+    for (std::size_t b = 0; b < s.bodies.size(); ++b)
+      v.push_back(f[b].x * s.bodies[b].motion.direction.x + f[b].z * s.bodies[b].motion.direction.z);
+  }
+  const double* body_force = v.data() + 2 * series_.size();
   double front = -std::numeric_limits<double>::infinity();
   bool any_front = false;
   for (std::size_t k = 0; k < series_.size(); ++k) {
@@ -151,6 +162,10 @@ void Gauges::sample(const State& s) {
         g.correction.push_back(st.correction);
         g.drift.push_back(st.drift);
         g.eta_gauge.push_back(vz);
+        for (const std::size_t l : g.layer_bodies) {
+          g.layer_force.push_back(body_force[l]);
+          g.layer_velocity.push_back(s.bodies[l].piston->state().u);
+        }
         break;
       }
       case GaugeSpec::Kind::SurgeFront:

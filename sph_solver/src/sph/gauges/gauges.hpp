@@ -14,6 +14,10 @@ struct GaugeSeries {
   std::vector<double> t, value, value_z;  // value_z: vertical component (velocity, force)
   // Paddle logs: velocity, absorption correction, drift correction, absorption-gauge elevation.
   std::vector<double> velocity, correction, drift, eta_gauge;
+  // ... and per body of the paddle (one; a layered paddle one per row, bottom up), sample by sample: the fluid's
+  // force on it along the motion (N/m) and its velocity, so that the power it puts in is sum_b -F_b u_b.
+  std::vector<std::size_t> layer_bodies;
+  std::vector<double> layer_force, layer_velocity;  // layer_bodies.size() values per sample
 };
 
 class Gauges {
@@ -49,6 +53,7 @@ class Gauges {
   std::vector<GaugeSeries> series_;
   std::vector<double> overtopped_;  // per gauge, this rank's part of the overtopped volume (0: other kinds)
   bool any_overtopping_ = false;
+  bool any_paddle_ = false;
 };
 
 }  // namespace sph

@@ -69,9 +69,11 @@ H5Group H5Group::open_group(const std::string& name) const {
 bool H5Group::has(const std::string& name) const { return H5Lexists(id_, name.c_str(), H5P_DEFAULT) > 0; }
 
 template <class T>
-void H5Group::write(const std::string& name, const std::vector<T>& data) {
+void H5Group::write(const std::string& name, const std::vector<T>& data, std::size_t columns) {
   const hsize_t n = data.size();
-  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  if (columns > 0 && n % columns != 0) throw IoError(path_ + ": " + name + " is not rows of " + std::to_string(columns));
+  const hsize_t table[2] = {columns > 0 ? n / columns : 0, columns};
+  const hid_t space = columns > 0 ? H5Screate_simple(2, table, nullptr) : H5Screate_simple(1, &n, nullptr);
   const hid_t set = H5Dcreate2(id_, name.c_str(), h5_type<T>(), space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   if (set < 0) { H5Sclose(space); throw IoError(path_ + ": cannot create dataset " + name); }
   const herr_t st = n ? H5Dwrite(set, h5_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) : 0;
@@ -185,12 +187,12 @@ std::string H5Group::attr_string(const std::string& name) const {
   return s;
 }
 
-template void H5Group::write(const std::string&, const std::vector<double>&);
-template void H5Group::write(const std::string&, const std::vector<float>&);
-template void H5Group::write(const std::string&, const std::vector<std::uint8_t>&);
-template void H5Group::write(const std::string&, const std::vector<std::uint16_t>&);
-template void H5Group::write(const std::string&, const std::vector<std::uint32_t>&);
-template void H5Group::write(const std::string&, const std::vector<std::int64_t>&);
+template void H5Group::write(const std::string&, const std::vector<double>&, std::size_t);
+template void H5Group::write(const std::string&, const std::vector<float>&, std::size_t);
+template void H5Group::write(const std::string&, const std::vector<std::uint8_t>&, std::size_t);
+template void H5Group::write(const std::string&, const std::vector<std::uint16_t>&, std::size_t);
+template void H5Group::write(const std::string&, const std::vector<std::uint32_t>&, std::size_t);
+template void H5Group::write(const std::string&, const std::vector<std::int64_t>&, std::size_t);
 template std::vector<double> H5Group::read(const std::string&) const;
 template std::vector<float> H5Group::read(const std::string&) const;
 template std::vector<std::uint8_t> H5Group::read(const std::string&) const;

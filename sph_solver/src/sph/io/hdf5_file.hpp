@@ -1,5 +1,5 @@
 #pragma once
-// A thin RAII wrapper over the HDF5 C API: files, groups, 1-D datasets and attributes.
+// A thin RAII wrapper over the HDF5 C API: files, groups, 1-D and 2-D datasets and attributes.
 #include <hdf5.h>
 
 #include <cstdint>
@@ -24,7 +24,8 @@ class H5Group {
   H5Group open_group(const std::string& name) const;
   bool has(const std::string& name) const;
 
-  template <class T> void write(const std::string& name, const std::vector<T>& data);
+  // columns > 0: a 2-D dataset of rows of that many values (data row by row); read() returns any dataset flat.
+  template <class T> void write(const std::string& name, const std::vector<T>& data, std::size_t columns = 0);
   template <class T> std::vector<T> read(const std::string& name) const;
   void attr(const std::string& name, const std::string& value);
   void attr(const std::string& name, double value);

@@ -116,11 +116,14 @@ void write_gauges(const fs::path& path, const std::vector<GaugeSeries>& series) 
         case GaugeSpec::Kind::Paddle:
           kind = "paddle";
           units = "m (displacement, of a layered paddle its displaced water over the depth; velocity m/s, "
-                  "correction and drift m/s, eta_gauge m)";
+                  "correction and drift m/s, eta_gauge m; layer_force N/m and layer_velocity m/s: a row per sample, "
+                  "a column per body, of a layered paddle per particle row from the bottom up)";
           grp.write("velocity", g.velocity);
           grp.write("correction", g.correction);
           grp.write("drift", g.drift);
           grp.write("eta_gauge", g.eta_gauge);
+          grp.write("layer_force", g.layer_force, g.layer_bodies.size());
+          grp.write("layer_velocity", g.layer_velocity, g.layer_bodies.size());
           break;
       }
       grp.attr("kind", std::string(kind));

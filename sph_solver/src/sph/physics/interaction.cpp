@@ -366,17 +366,23 @@ PointSample sample_point(const PhysicsOptions& opt, const CellGrid& grid, const 
   });
 }
 
-Vec2 wall_force(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p,
-                const std::vector<real>& rho_other, int wall, double lo_x, double lo_z, double hi_x, double hi_z) {
+namespace {
+// The fluid's force on groups of boundary particles: group(b) is the slot (0 .. n - 1) particle b adds to, or -1.
+template <class Group>
+std::vector<Vec2> boundary_forces(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p,
+                                  const std::vector<real>& rho_other, std::size_t n, Group group) {
   return with_kernel(opt.kernel, opt.h, [&](auto kernel) {
     const real supp2 = 4 * opt.h * opt.h, eta2 = 0.01f * opt.h * opt.h;
     const bool artificial = opt.viscosity == ViscosityKind::Artificial;
     const bool both_sides = opt.boundary == BoundaryKind::Adami2012;  // as in the pair pass
     const std::vector<real>& rho_far = rho_other.size() == p.size() ? rho_other : p.rho;
-    double fx = 0, fz = 0;
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : fx, fz)
+    std::vector<double> fx(n, 0.0), fz(n, 0.0);
+    double* sx = fx.data();
+    double* sz = fz.data();
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : sx[:n], sz[:n])
     for (std::size_t b = 0; b < p.size(); ++b) {
-      if (p.wall[b] != wall || p.x[b] < lo_x || p.x[b] > hi_x || p.z[b] < lo_z || p.z[b] > hi_z) continue;
+      const long slot = group(b);
+      if (slot < 0) continue;
       real bnx, bnz, boff;
       side_plane(p.side[b], p.side_offset[b], bnx, bnz, boff);
       const int cx = grid.cell_x(p.x[b]), cz = grid.cell_z(p.z[b]);
@@ -396,12 +402,31 @@ Vec2 wall_force(const PhysicsOptions& opt, const CellGrid& grid, const ParticleS
             pij -= opt.alpha * (opt.eos.sound_speed(p.rho[j]) + opt.eos.sound_speed(rb)) * (opt.h * vdotr / (r2 + eta2)) /
                    (p.rho[j] + rb);
           const double k = static_cast<double>(p.mass[j]) * p.mass[b] * pij * fac;
-          fx += k * rx;
-          fz += k * rz;
+          sx[slot] += k * rx;
+          sz[slot] += k * rz;
         }
       }
     }
-    return Vec2{static_cast<real>(fx), static_cast<real>(fz)};
+    std::vector<Vec2> f(n);
+    for (std::size_t k = 0; k < n; ++k) f[k] = {static_cast<real>(fx[k]), static_cast<real>(fz[k])};
+    return f;
+  });
+}
+}  // namespace
+
+Vec2 wall_force(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p,
+                const std::vector<real>& rho_other, int wall, double lo_x, double lo_z, double hi_x, double hi_z) {
+  return boundary_forces(opt, grid, p, rho_other, 1, [&](std::size_t b) -> long {
+    return p.wall[b] == wall && p.x[b] >= lo_x && p.x[b] <= hi_x && p.z[b] >= lo_z && p.z[b] <= hi_z ? 0 : -1;
+  })[0];
+}
+
+std::vector<Vec2> body_forces(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p,
+                              const std::vector<real>& rho_other, std::size_t bodies, std::size_t begin,
+                              std::size_t end) {
+  return boundary_forces(opt, grid, p, rho_other, bodies, [&](std::size_t b) -> long {
+    const bool counted = b >= begin && b < end && p.kind[b] == Kind::Moving && p.body[b] < bodies;
+    return counted ? static_cast<long>(p.body[b]) : -1;
   });
 }
 

@@ -92,5 +92,10 @@ PointSample sample_point(const PhysicsOptions& opt, const CellGrid& grid, const 
 // size: p.rho.
 Vec2 wall_force(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p,
                 const std::vector<real>& rho_other, int wall, double lo_x, double lo_z, double hi_x, double hi_z);
+// The same force on each moving body, indexed by body number (0 .. bodies - 1; a layered paddle: one per row),
+// from the boundary particles p[begin, end) (a rank's own: its ghosts keep their body numbers).
+std::vector<Vec2> body_forces(const PhysicsOptions& opt, const CellGrid& grid, const ParticleStore& p,
+                              const std::vector<real>& rho_other, std::size_t bodies, std::size_t begin,
+                              std::size_t end);
 
 }  // namespace sph

@@ -420,6 +420,7 @@ void Simulation::write_checkpoint() {
       g1.write("t", s.t); g1.write("value", s.value); g1.write("value_z", s.value_z);
       g1.write("velocity", s.velocity); g1.write("correction", s.correction);
       g1.write("drift", s.drift); g1.write("eta_gauge", s.eta_gauge);
+      g1.write("layer_force", s.layer_force); g1.write("layer_velocity", s.layer_velocity);
     }
     f.write("gauge_overtopped", overtopped);
     H5Group diag = f.group("diagnostics");
@@ -495,6 +496,9 @@ void Simulation::read_checkpoint() {
     s.t = g1.read<double>("t"); s.value = g1.read<double>("value"); s.value_z = g1.read<double>("value_z");
     s.velocity = g1.read<double>("velocity"); s.correction = g1.read<double>("correction");
     s.drift = g1.read<double>("drift"); s.eta_gauge = g1.read<double>("eta_gauge");
+    if (!g1.has("layer_force"))
+      throw IoError(path.string() + ": gauge " + s.spec.name + " has no layer_force (a checkpoint of an older solver)");
+    s.layer_force = g1.read<double>("layer_force"); s.layer_velocity = g1.read<double>("layer_velocity");
   }
   if (f.has("gauge_overtopped")) {
     const auto overtopped = f.read<double>("gauge_overtopped");
