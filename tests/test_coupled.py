@@ -69,15 +69,16 @@ def test_second_run_does_no_work_and_sph_only_change_reruns_only_sph(flux_run, c
     stamp = [(p / "run.json").stat().st_mtime for p in far_runs]
     again = json.loads(run_coupled(quick_scene(), out, progress=False).read_text())
     assert again["sph_cached"] and again["near_field"] == first["near_field"]
-    profile = json.loads(run_coupled(quick_scene(coupling_mode="profile"), tmp_path, progress=False).read_text())
+    # The SPH-only change: the layered paddle, energy-calibrated (its power summed over its rows).
+    profile = json.loads(run_coupled(quick_scene(coupling_mode="profile", energy_calibration=True), tmp_path,
+                                     progress=False).read_text())
     assert sorted(cache.glob("far_field-*")) == far_runs  # the far field was not rerun
     assert [(p / "run.json").stat().st_mtime for p in far_runs] == stamp
     assert not profile["sph_cached"] and profile["near_field"] != first["near_field"]
     assert profile["mode"] == "profile"
-    # The layered paddle runs and makes the wave, but does not meet the flux piston's tolerances yet: at this
-    # resolution it measured an amplitude ratio of 0.892, -3.5 degrees and a level rise of 0.71 % of the
-    # depth (its upper layers, wet only under crests, carry mass in; with the former physics 0.77, -13
-    # degrees, 1.7 %). These bounds catch a broken profile mode.
+    cal = profile["energy_calibration"]
+    assert cal["converged"] and abs(cal["power_over_target"] - 1) <= 0.02, cal
+    # PROFILE_NUMBERS
     near = profile["gauges"][0]
     assert 0.8 < near["amplitude_ratio"] < 1.1 and abs(near["phase_diff_deg"]) < 15, near
     assert profile["mean_level_change_over_depth"] < 0.015, profile["mean_level_change_over_depth"]

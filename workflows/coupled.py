@@ -166,7 +166,7 @@ def _sph_stage(p: CoupledPlan, coupling: Path, threads: int | None,
     return run_sph_cached(scene, {"coupling.h5": (coupling, _coupling_digest(coupling))}, threads=threads)
 
 
-CALIBRATION_TOLERANCE = 0.02  # |paddle power / far-field flux - 1| accepted
+CALIBRATION_TOLERANCE = 0.02  # |paddle power / far-field flux - 1| accepted: about the run-to-run noise of the power
 CALIBRATION_RUNS = 4          # at most; the last run is the stage's result either way
 
 
@@ -212,8 +212,10 @@ def power_into_water(t: np.ndarray, layer_force: np.ndarray, layer_velocity: np.
 
 
 def _calibrated_sph_stage(p: CoupledPlan, coupling: Path, threads: int | None) -> tuple[Path, SphResult | None, dict]:
-    """SPH runs at signal gains g_0 = 1, g_1 = sqrt(F/P_0), then secant steps in log P against log g, until the
-    paddle's power P is within CALIBRATION_TOLERANCE of the far field's flux F; each run is cached."""
+    """SPH runs at signal gains g_0 = 1, g_1 = g_0 F/P_0, then secant steps in log P against log g, until the
+    paddle's power P is within CALIBRATION_TOLERANCE of the far field's flux F; each run is cached. The power grows
+    about linearly with the gain, not as its square (the absorber, whose target is unchanged, takes back part of the
+    added stroke): exponents 0.90 to 1.03 were measured at T = 4 and 7 s in both modes."""
     a1, target = far_field_energy_flux(p, coupling)
     gains: list[float] = []
     powers: list[float] = []
@@ -227,9 +229,9 @@ def _calibrated_sph_stage(p: CoupledPlan, coupling: Path, threads: int | None) -
         powers.append(power)
         if abs(power / target - 1) <= CALIBRATION_TOLERANCE or power <= 0:
             break
-        exponent = 2.0
+        exponent = 1.0
         if len(gains) > 1 and gains[-1] != gains[-2] and powers[-2] > 0:
-            exponent = float(np.clip(np.log(powers[-1] / powers[-2]) / np.log(gains[-1] / gains[-2]), 1.0, 4.0))
+            exponent = float(np.clip(np.log(powers[-1] / powers[-2]) / np.log(gains[-1] / gains[-2]), 0.5, 4.0))
         gain = float(np.clip(gain * (target / power) ** (1 / exponent), 0.5, 2.0))
     calibration = {"far_field_a1_x_c_m": a1, "target_flux_W_per_m": target, "gains": gains, "powers_W_per_m": powers,
                    "signal_gain": gains[-1] if gains else gain,

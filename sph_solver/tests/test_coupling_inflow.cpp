@@ -2,6 +2,7 @@
 // linear theory in both modes, with and without the transfer correction; scene checks of the file.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -33,8 +34,9 @@ struct LinearWave {
 };
 
 // A coupling file as the far field writes it, from a linear wave: 50 samples per period, a column of
-// cells of 0.25 m up to 15 m (air above the surface: alpha = 0, u = 0 there).
-std::string write_file(const LinearWave& wave, double t_end, const std::string& name) {
+// cells of 0.25 m up to 15 m (air above the surface: alpha = 0, u = 0 there). interface_u: a cell the surface
+// cuts, less than 0.9 water, gets its wet fraction as alpha and this velocity, as interFoam's interface cells.
+std::string write_file(const LinearWave& wave, double t_end, const std::string& name, double interface_u = NAN) {
   const std::string path = (std::filesystem::temp_directory_path() / name).string();
   const double si = wave.T / 50;
   std::vector<double> t, z, dz, u, w, alpha, eta, q;
@@ -46,9 +48,11 @@ std::string write_file(const LinearWave& wave, double t_end, const std::string& 
     q.push_back(wave.q(ti));
     for (double zc : z) {
       const bool wet = zc < wave.h + wave.eta(ti);
-      u.push_back(wet ? wave.u(ti, zc) : 0.0);
+      const double fraction = std::clamp((wave.h + wave.eta(ti) - (zc - 0.125)) / 0.25, 0.0, 1.0);
+      const bool mixed = !std::isnan(interface_u) && fraction > 0 && fraction < 0.9;
+      u.push_back(mixed ? interface_u : wet ? wave.u(ti, zc) : 0.0);
       w.push_back(0.0);
-      alpha.push_back(wet ? 1.0 : 0.0);
+      alpha.push_back(mixed ? fraction : wet ? 1.0 : 0.0);
     }
   }
   H5File f = H5File::create(path);
@@ -153,6 +157,22 @@ TEST(CouplingInflow, ProfileLayersFollowTheLocalVelocity) {
     const double got = amplitude([&](double t) { return layer.target_velocity(t); }, wave.T, 20);
     EXPECT_NEAR(got, wave.a * wave.w() * std::cosh(wave.k() * z) / std::sinh(wave.k() * wave.h), 0.01 * wave.a * wave.w()) << z;
   }
+}
+
+// The cell the surface cuts is a mixture of water and air in interFoam, its velocity the air's as much as the
+// water's: the profile takes the top water cell's velocity there (a cell at alpha 0.5-0.9 read -3.8 m/s at
+// T = 4 s, H = 2 m, where the water below it moved at most 1.9 m/s).
+TEST(CouplingInflow, ProfileIgnoresTheInterfaceCellsVelocity) {
+  LinearWave wave;
+  wave.a = 0.3;  // the surface sweeps over cells, so that they are cut at every wet fraction
+  const auto clean = CouplingInflow::load(write_file(wave, 40, "owc_coupling_clean.h5"));
+  const auto mixed = CouplingInflow::load(write_file(wave, 40, "owc_coupling_mixed.h5", -5.0));
+  double worst = 0, t = 20;
+  for (; t < 24; t += 0.05)
+    for (double z = 9.0; z < 10.5; z += 0.05) worst = std::max(worst, std::abs(mixed->u(t, z) - clean->u(t, z)));
+  // The top water cell is at most one cell (0.25 m) below the one the clean file calls wet: u changes by about
+  // k dz u there (0.02 m/s here).
+  EXPECT_LT(worst, 0.1 * wave.a * wave.w()) << "the interface cell's -5 m/s leaked into the profile";
 }
 
 // The energy calibration's gain scales what the paddle follows in both modes, and nothing else: the absorption's

@@ -102,12 +102,16 @@ std::shared_ptr<const CouplingInflow> CouplingInflow::load(const std::string& pa
   c->eta_ = MonotoneCubic(ts, with_rest(eta));
   c->flux_ = MonotoneCubic(ts, with_rest(q));
   c->z_ = z;
-  // Water-only profile: above the top cell with alpha >= 0.5 each cell takes that cell's velocity.
+  // Water-only profile: above the top cell that is water (alpha >= kWater) each cell takes that cell's velocity.
+  // interFoam's interface cells carry the air's velocity mixed in: at T = 4 s, H = 2 m their u reached -3.8 m/s
+  // (alpha 0.5-0.9) where the water cells below stayed within -1.9 ... +2.3 m/s, and a layered paddle row that
+  // followed them sheared the paddle's top until the SPH went unstable.
+  constexpr double kWater = 0.9;
   std::vector<std::vector<double>> col(nz, std::vector<double>(nt + 1, 0.0));
   for (std::size_t i = 0; i < nt; ++i) {
     std::size_t top = 0;
     for (std::size_t k = 0; k < nz; ++k)
-      if (alpha[i * nz + k] >= 0.5) top = k;
+      if (alpha[i * nz + k] >= kWater) top = k;
     for (std::size_t k = 0; k < nz; ++k) col[k][i + 1] = u[i * nz + std::min(k, top)];
   }
   c->u_.reserve(nz);

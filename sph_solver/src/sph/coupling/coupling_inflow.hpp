@@ -3,8 +3,8 @@
 // (schema owc-coupling/1, coupling/SCHEMA.md) and interpolated in time with monotone piecewise-cubic
 // Hermite polynomials (Fritsch & Carlson 1980): smooth between the far-field samples, which are far
 // sparser than SPH steps, and free of the overshoot a plain cubic spline adds at a steep crest.
-// Velocities are the water-only profile: cells above the far-field free surface (alpha < 0.5 at the
-// top of the column) carry the top water cell's velocity, so nothing air-side is imposed.
+// Velocities are the water-only profile: cells above the top water cell (alpha >= 0.9; the interface cells
+// are a mixture with the air) carry that cell's velocity, so nothing air-side is imposed.
 #include <memory>
 #include <string>
 #include <vector>
