@@ -78,7 +78,9 @@ def test_second_run_does_no_work_and_sph_only_change_reruns_only_sph(flux_run, c
     assert profile["mode"] == "profile"
     cal = profile["energy_calibration"]
     assert cal["converged"] and abs(cal["power_over_target"] - 1) <= 0.02, cal
-    # PROFILE_NUMBERS
+    # The layered paddle is held to looser bounds than the flux piston: at full resolution, calibrated, it made
+    # 0.943 / 0.966 of the far field at T = 4 s and it lets water through (README, profile mode); these bounds
+    # catch a broken profile mode or calibration.
     near = profile["gauges"][0]
     assert 0.8 < near["amplitude_ratio"] < 1.1 and abs(near["phase_diff_deg"]) < 15, near
     assert profile["mean_level_change_over_depth"] < 0.015, profile["mean_level_change_over_depth"]
