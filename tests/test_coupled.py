@@ -78,9 +78,10 @@ def test_second_run_does_no_work_and_sph_only_change_reruns_only_sph(flux_run, c
     assert profile["mode"] == "profile"
     cal = profile["energy_calibration"]
     assert cal["converged"] and abs(cal["power_over_target"] - 1) <= 0.02, cal
-    # The layered paddle is held to looser bounds than the flux piston: at full resolution, calibrated, it made
-    # 0.943 / 0.966 of the far field at T = 4 s and it lets water through (README, profile mode); these bounds
-    # catch a broken profile mode or calibration.
+    # Measured in a clean-clone CI run: gains 1 / 1.101 gave 0.909 / 0.996 of the target; amplitude 1.006, phase
+    # -0.2 degrees, paddle mean -1.8 % of the stroke, level 0.04 % of the depth. The bounds stay looser than the
+    # flux piston's: at full resolution, calibrated, the layered paddle made 0.943 / 0.966 of the far field at
+    # T = 4 s, and it lets water through (README, profile mode).
     near = profile["gauges"][0]
     assert 0.8 < near["amplitude_ratio"] < 1.1 and abs(near["phase_diff_deg"]) < 15, near
     assert profile["mean_level_change_over_depth"] < 0.015, profile["mean_level_change_over_depth"]
@@ -90,9 +91,9 @@ def test_second_run_does_no_work_and_sph_only_change_reruns_only_sph(flux_run, c
 def test_energy_calibration_puts_the_far_fields_flux_in(cache, tmp_path):
     """The paddle's gain is set until its power is within 2 % of the far field's energy flux (the stream-function
     wave of the far field's a1 at x_c); the wave it then makes still meets the quick case's tolerances.
-    Measured here (T = 7 s, H/dp = 4, 59 s per SPH run on 2 threads): target 34.40 kW/m (a1 = 1.022 m at x_c);
-    gains 1 / 1.036 / 1.074 gave 32.08 / 33.17 / 34.34 kW/m; SPH/RANS amplitude 1.005 at 0.5 L (0.966
-    uncalibrated), phase -0.6 degrees, paddle mean +1.2 % of the stroke, mean level 0.05 % of the depth."""
+    Measured in a clean-clone CI run (T = 7 s, H/dp = 4, 61 s per SPH run on 2 threads): gains 1 / 1.072 gave
+    0.933 / 0.993 of the target 34.40 kW/m (a1 = 1.022 m at x_c); SPH/RANS amplitude 1.005 at 0.5 L (0.966
+    uncalibrated), phase -0.3 degrees, paddle mean +1.0 % of the stroke, mean level 0.1 % of the depth."""
     r = json.loads(run_coupled(quick_scene(energy_calibration=True), tmp_path, progress=False).read_text())
     cal = r["energy_calibration"]
     assert cal["converged"] and abs(cal["power_over_target"] - 1) <= 0.02, cal
