@@ -43,8 +43,8 @@ def budget_scene(period: float, height: float | None, theory: str) -> tuple[dict
     depth, height = p.depth, p.height if height is None else height
     scene = standalone_sph_scene(p, theory, height)
     length = float(wavelength(period, depth))
-    scene["gauge"] = ([{"name": f"g{n:02d}", "kind": "elevation", "x": p.face_x + n * length / STEPS_PER_L,
-                        "still_water_level": depth} for n in GAUGES])
+    scene["gauge"] = [{"name": f"g{n:02d}", "kind": "elevation", "x": p.face_x + n * length / STEPS_PER_L,
+                       "still_water_level": depth} for n in GAUGES]
     scene["output"]["snapshot_interval"] = period / SNAPSHOTS_PER_PERIOD
     scene["scene"].update(name=f"piston_budget_T{period:g}_H{height:g}_{theory}",
                           description=f"SPH-only piston flume of the coupled flume's geometry, T = {period:g} s, H = {height:g} m")

@@ -161,7 +161,7 @@ TEST(CouplingInflow, ProfileLayersFollowTheLocalVelocity) {
 
 // The cell the surface cuts is a mixture of water and air in interFoam, its velocity the air's as much as the
 // water's: the profile takes the top water cell's velocity there (a cell at alpha 0.5-0.9 read -3.8 m/s at
-// T = 4 s, H = 2 m, where the water below it moved at most 1.9 m/s).
+// T = 4 s, H = 2 m, where the water cells stayed within -1.9 ... +2.3 m/s).
 TEST(CouplingInflow, ProfileIgnoresTheInterfaceCellsVelocity) {
   LinearWave wave;
   wave.a = 0.3;  // the surface sweeps over cells, so that they are cut at every wet fraction
