@@ -80,6 +80,8 @@ def coupled_chamber_scene(spec: ChamberSpec) -> dict:
     paddle = next(w for w in scene["wall"] if w["name"] == "paddle")
     paddle["motion"] = {"type": "piston", "theory": "coupled", "coupling_mode": spec.mode, "depth": g.depth,
                         "absorption": "long_wave", "drift_fraction": 0.05, "drift_periods": 1}
+    if spec.mode == "profile":
+        del paddle["layers"]  # the solver's default for a layered paddle: thicker than the kernel's reach
     scene["far_field"] = {
         "wave": {"depth": g.depth, "height": spec.height, "period": spec.period, "theory": "auto", "ramp_periods": 2.0},
         "flume": {"x_c": paddle["max"][0], "gauges": {"incident_front": g.x_front_outer}},

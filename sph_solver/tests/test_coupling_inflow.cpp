@@ -231,6 +231,28 @@ TEST(CouplingInflow, SceneChecksTheFileAgainstTheScene) {
       << message(coupled_scene(file, 10, 30, "signal_gain = 3.0\n"));
 }
 
+// A layered paddle thinner than the kernel's reach let fluid through its rows to behind it (T = 4 s): its default
+// thickness is 2h/dp + 1 columns, rounded up, and a thinner one is refused; a flux piston keeps 3.
+TEST(CouplingInflow, ProfilePaddleIsThickerThanTheKernelsReach) {
+  const std::string file = write_file(LinearWave{}, 40, "owc_coupling_thickness.h5");
+  const std::string profile = "coupling_mode = \"profile\"\n";
+  EXPECT_EQ(parse_scene(coupled_scene(file, 10, 30), "piston.toml").walls[1].layers, 3);
+  EXPECT_EQ(parse_scene(coupled_scene(file, 10, 30, profile), "profile.toml").walls[1].layers, 4);  // 2h = 2.6 dp
+  std::string text = coupled_scene(file, 10, 30, profile);
+  text.insert(text.find("dp = 0.5\n") + 9, "h_factor = 1.7\n");
+  EXPECT_EQ(parse_scene(text, "profile.toml").walls[1].layers, 5);  // 2h = 3.4 dp
+  std::string thin = coupled_scene(file, 10, 30, profile);
+  thin.insert(thin.find("max = [0.0, 14.0]\n") + 18, "layers = 3\n");
+  try {
+    parse_scene(thin, "thin.toml");
+    ADD_FAILURE() << "a 3-column profile paddle was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("wall[1].layers: 3 columns (1.5 m) for the \"profile\" paddle \"paddle\" are thinner than "
+                                         "the kernel's reach 2h = 1.3 m"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("valid: layers >= 4"), std::string::npos) << e.what();
+  }
+}
+
 // The paddle log's per-body force and velocity, from which the workflow takes the power a paddle puts in: one
 // column for a flux piston, one per particle row for a layered paddle, each row's force summing to the force
 // gauge's on the whole paddle, each velocity its row's own (a layered paddle's rows follow u(z)).

@@ -494,7 +494,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     WallSpec w;
     w.name = s.string("name", "wall" + std::to_string(sc.walls.size()));
     w.region = read_region(s, true);
-    w.layers = s.integer("layers", 3, 1, 20);
+    if (s.has("layers")) w.layers = s.integer("layers", 3, 1, 20);
     w.two_sided = s.boolean("two_sided", false);
     if (w.two_sided && w.region.shape != Region::Shape::Box)
       s.fail("two_sided", "needs shape = \"box\" (its halves are split at the box's mid-planes); valid: false for a " +
@@ -752,6 +752,17 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
   for (std::size_t i = 0; i < sc.walls.size(); ++i) {
     WallSpec& w = sc.walls[i];
     const std::string at = "wall[" + std::to_string(i) + "]";
+    // A layered paddle's rows slide past each other and overrun fluid at the steps between their faces; a
+    // particle inside a row thinner than the kernel's reach is pushed by the wall particles on one side only.
+    // Measured at T = 4 s, 2h = 3.4 dp: 3 columns let fluid through to behind the paddle, 5 did not.
+    const bool layered = w.motion.type == MotionSpec::Type::Piston && w.motion.piston.layered();
+    const int min_layers = layered ? static_cast<int>(std::ceil(2 * sc.h_factor - 1e-9)) + 1 : 1;
+    if (w.layers == 0) w.layers = std::max(3, min_layers);
+    if (w.layers < min_layers)
+      fail_at(at + ".layers", std::to_string(w.layers) + " columns (" + fmt(w.layers * sc.dp) + " m) for the \"profile\" paddle \"" +
+                                  w.name + "\" are thinner than the kernel's reach 2h = " + fmt(2 * sc.h_factor * sc.dp) +
+                                  " m: fluid its rows overrun gets through; valid: layers >= " + std::to_string(min_layers) +
+                                  " (the default for this paddle), or coupling_mode = \"flux_piston\"");
     double travel = 0;
     if (w.motion.type == MotionSpec::Type::Sinusoidal) travel = 2 * w.motion.amplitude;
     if (w.motion.type == MotionSpec::Type::Piston) {
@@ -777,15 +788,14 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
       travel = 2 * maker.stroke() + 2 * ps.depth;
     }
     if (w.motion.type != MotionSpec::Type::None) {
-      const bool rows = w.motion.type == MotionSpec::Type::Piston && w.motion.piston.layered();
-      const double n = rows ? std::max(1.0, std::round((w.region.max.z - w.region.min.z) / sc.dp)) : 1.0;
+      const double n = layered ? std::max(1.0, std::round((w.region.max.z - w.region.min.z) / sc.dp)) : 1.0;
       if (bodies + n > 65535)
-        fail_at(rows ? at + ".motion.coupling_mode" : "wall",
-                (rows ? "\"profile\" moves each of the paddle's " + fmt(n) + " particle rows (resolution.dp = " + fmt(sc.dp) +
+        fail_at(layered ? at + ".motion.coupling_mode" : "wall",
+                (layered ? "\"profile\" moves each of the paddle's " + fmt(n) + " particle rows (resolution.dp = " + fmt(sc.dp) +
                             " m) as a body of its own; "
                       : std::string()) +
                     "the scene has more than 65535 moving bodies, the limit (raise resolution.dp" +
-                    (rows ? " or use coupling_mode = \"flux_piston\")" : ")"));
+                    (layered ? " or use coupling_mode = \"flux_piston\")" : ")"));
       bodies += static_cast<std::size_t>(n);
     }
     Point lo = w.region.min, hi = w.region.max;

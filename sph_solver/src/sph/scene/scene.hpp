@@ -44,7 +44,7 @@ struct MotionSpec {
 struct WallSpec {
   std::string name;
   Region region;
-  int layers = 3;
+  int layers = 0;          // particle rows (a piston's columns); 0 until read: the default needs h (scene.cpp)
   bool two_sided = false;  // water on two opposite sides: each half acts only on its own side's fluid
   MotionSpec motion;
 };
