@@ -215,8 +215,8 @@ def _calibrated_sph_stage(p: CoupledPlan, coupling: Path, threads: int | None) -
     """SPH runs at signal gains g_0 = 1, g_1 = g_0 F/P_0, then secant steps in log P against log g, until the
     paddle's power P is within CALIBRATION_TOLERANCE of the far field's flux F; each run is cached. The power grows
     about linearly with the gain, not as its square (the absorber, whose target is unchanged, takes back part of the
-    added stroke): exponents 0.90 to 1.03 were measured at T = 4 s in both modes and at T = 7 s with flux_piston,
-    0.56 at T = 7 s with profile."""
+    added stroke): exponents 0.90 to 1.03 were measured at T = 4 and 7 s in both modes (0.56 at T = 7 s with a
+    3-column layered paddle that let fluid through)."""
     a1, target = far_field_energy_flux(p, coupling)
     gains: list[float] = []
     powers: list[float] = []
