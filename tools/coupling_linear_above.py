@@ -15,10 +15,11 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from coupling_kinematics import WATER  # noqa: E402
 
 from workflows.analysis import wavenumber  # noqa: E402
-
-WATER = 0.9  # the solver's threshold for a water cell (coupling_inflow.cpp)
 
 
 def main(argv: list[str]) -> None:

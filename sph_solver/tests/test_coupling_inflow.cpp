@@ -232,7 +232,7 @@ TEST(CouplingInflow, SceneChecksTheFileAgainstTheScene) {
 }
 
 // A layered paddle thinner than the kernel's reach let fluid through its rows to behind it (T = 4 s): its default
-// thickness is 2h/dp + 1 columns, rounded up, and a thinner one is refused; a flux piston keeps 3.
+// thickness is 2h/dp rounded up, plus 1 column, and a thinner one is refused; a flux piston keeps 3.
 TEST(CouplingInflow, ProfilePaddleIsThickerThanTheKernelsReach) {
   const std::string file = write_file(LinearWave{}, 40, "owc_coupling_thickness.h5");
   const std::string profile = "coupling_mode = \"profile\"\n";
