@@ -78,10 +78,11 @@ def test_second_run_does_no_work_and_sph_only_change_reruns_only_sph(flux_run, c
     assert profile["mode"] == "profile"
     cal = profile["energy_calibration"]
     assert cal["converged"] and abs(cal["power_over_target"] - 1) <= 0.02, cal
-    # Measured in a clean-clone CI run (the paddle at its default 5 columns, 2.5 m; 70 s per SPH run): gains 1 / 1.105
-    # gave 0.905 / 0.992 of the target; amplitude 1.003, phase -0.3 degrees, paddle mean -2.1 % of the stroke, level
-    # 0.01 % of the depth. The bounds stay looser than the flux piston's: at full resolution, calibrated, the layered
-    # paddle made 0.942 / 0.956 of the far field at T = 4 s (README, profile mode).
+    # Measured here (the paddle at its default 5 columns, 2.5 m; the rows' linear shape from z = 7 m up, the default
+    # band; 240 s for the test): gains 1 / 1.078 gave 0.928 / 0.998 of the target; amplitude 1.022, phase -1.3 degrees,
+    # paddle mean -0.6 % of the stroke, level 0.09 % of the depth (with the far field's u in the band: gains
+    # 1 / 1.105, 0.905 / 0.992, amplitude 1.003). The bounds stay looser than the flux piston's, as this coarse
+    # layered paddle's rows are 0.5 m tall.
     near = profile["gauges"][0]
     assert 0.8 < near["amplitude_ratio"] < 1.1 and abs(near["phase_diff_deg"]) < 15, near
     assert profile["mean_level_change_over_depth"] < 0.015, profile["mean_level_change_over_depth"]

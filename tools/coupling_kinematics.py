@@ -3,7 +3,7 @@ linear theory, and the volume flux of the profile the paddle follows against the
 
 For each cell of coupling.h5's column below the trough: the first harmonic of u over the window, over linear
 theory's a1 w cosh(k z) / sinh(k h) with the file's own a1 (the first harmonic of eta) and the linear k. Then
-the profile as the solver builds it (water cells, alpha >= 0.9; above the top one its velocity), integrated
+the profile as the solver builds it with `profile_linear_band = 0` (water cells, alpha >= 0.9; above the top one its velocity), integrated
 from the bed to h + eta, against the far field's Q (alpha-weighted, the water's volume flux): first harmonic
 and mean.
 

@@ -125,7 +125,7 @@ def standalone_sph_scene(p: CoupledPlan, theory: str = "biesel", height: float |
     field's wave (or one of `height`), its other motion keys (absorption, drift) kept."""
     scene = copy.deepcopy(p.sph_scene)
     motion = scene["wall"][p.paddle]["motion"]
-    for key in ("coupling_mode", "transfer_correction", "signal_gain"):
+    for key in ("coupling_mode", "transfer_correction", "signal_gain", "profile_linear_band"):
         motion.pop(key, None)
     motion.update(theory=theory, height=p.height if height is None else height, period=p.period)
     return scene

@@ -36,7 +36,9 @@ struct LinearWave {
 // A coupling file as the far field writes it, from a linear wave: 50 samples per period, a column of
 // cells of 0.25 m up to 15 m (air above the surface: alpha = 0, u = 0 there). interface_u: a cell the surface
 // cuts, less than 0.9 water, gets its wet fraction as alpha and this velocity, as interFoam's interface cells.
-std::string write_file(const LinearWave& wave, double t_end, const std::string& name, double interface_u = NAN) {
+// hole_from: the water cells above this height carry hole_factor times the wave's u, as interFoam's under the trough.
+std::string write_file(const LinearWave& wave, double t_end, const std::string& name, double interface_u = NAN,
+                       double hole_from = INFINITY, double hole_factor = 1) {
   const std::string path = (std::filesystem::temp_directory_path() / name).string();
   const double si = wave.T / 50;
   std::vector<double> t, z, dz, u, w, alpha, eta, q;
@@ -50,7 +52,7 @@ std::string write_file(const LinearWave& wave, double t_end, const std::string& 
       const bool wet = zc < wave.h + wave.eta(ti);
       const double fraction = std::clamp((wave.h + wave.eta(ti) - (zc - 0.125)) / 0.25, 0.0, 1.0);
       const bool mixed = !std::isnan(interface_u) && fraction > 0 && fraction < 0.9;
-      u.push_back(mixed ? interface_u : wet ? wave.u(ti, zc) : 0.0);
+      u.push_back(mixed ? interface_u : wet ? wave.u(ti, zc) * (zc > hole_from ? hole_factor : 1.0) : 0.0);
       w.push_back(0.0);
       alpha.push_back(mixed ? fraction : wet ? 1.0 : 0.0);
     }
@@ -229,6 +231,42 @@ TEST(CouplingInflow, SceneChecksTheFileAgainstTheScene) {
             std::string::npos);
   EXPECT_NE(message(coupled_scene(file, 10, 30, "signal_gain = 3.0\n")).find("wall[1].motion.signal_gain"), std::string::npos)
       << message(coupled_scene(file, 10, 30, "signal_gain = 3.0\n"));
+}
+
+// interFoam's u is 30-40 % below the wave's in the band under the trough (H = 2 m, T = 4 and 7 s): a profile paddle
+// takes the linear shape from one wave height below the nominal trough up (the scene's default), which restores the
+// wave's u there from the cell below the band, and leaves the cells below the band as the far field has them.
+TEST(CouplingInflow, ProfileTakesTheLinearShapeInTheBandUnderTheTrough) {
+  LinearWave wave;
+  wave.a = 0.5;  // H = 1 m: the default band starts at z = 10 - 0.5 - 1 = 8.5 m, between the cells at 8.375 and 8.625 m
+  const std::string file = write_file(wave, 40, "owc_coupling_hole.h5", NAN, 8.7, 0.7);
+  const Scene sc = parse_scene(coupled_scene(file, 10, 30, "coupling_mode = \"profile\"\n"), "hole.toml");
+  const CouplingInflow& shaped = *sc.walls[1].motion.piston.coupling;
+  EXPECT_DOUBLE_EQ(shaped.linear_shape_above(), 8.5);
+  const auto raw = CouplingInflow::load(file);
+  double worst = 0, worst_raw = 0, below = 0;
+  for (double t = 20; t < 24; t += 0.05) {
+    for (double z = 8.7; z < wave.h - wave.a; z += 0.05) {  // always water
+      worst = std::max(worst, std::abs(shaped.u(t, z) - wave.u(t, z)));
+      worst_raw = std::max(worst_raw, std::abs(raw->u(t, z) - wave.u(t, z)));
+    }
+    for (double z = 0.5; z < 8.3; z += 0.3) below = std::max(below, std::abs(shaped.u(t, z) - raw->u(t, z)));
+  }
+  const double scale = wave.a * wave.w() / std::tanh(wave.k() * wave.h);  // the surface's u
+  EXPECT_GT(worst_raw, 0.2 * scale) << "the file has no hole to fill";
+  EXPECT_LT(worst, 0.02 * scale) << "the band does not follow the linear shape";
+  EXPECT_EQ(below, 0.0) << "the cells below the band changed";
+
+  // 0 follows the far field's u; a flux piston has no rows to shape, and naming the band there is refused.
+  const Scene off = parse_scene(coupled_scene(file, 10, 30, "coupling_mode = \"profile\"\nprofile_linear_band = 0\n"), "off.toml");
+  EXPECT_DOUBLE_EQ(off.walls[1].motion.piston.coupling->u(21.3, 9.2), raw->u(21.3, 9.2));
+  try {
+    parse_scene(coupled_scene(file, 10, 30, "profile_linear_band = 1.0\n"), "piston.toml");
+    ADD_FAILURE() << "profile_linear_band was accepted for a flux piston";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("wall[1].motion.profile_linear_band: applies to coupling_mode = \"profile\" only"),
+              std::string::npos) << e.what();
+  }
 }
 
 // A layered paddle thinner than the kernel's reach let fluid through its rows to behind it (T = 4 s): its default

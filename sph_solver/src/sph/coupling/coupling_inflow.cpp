@@ -6,6 +6,7 @@
 #include <tuple>
 #include <utility>
 
+#include "sph/boundaries/piston_wavemaker.hpp"
 #include "sph/io/hdf5_file.hpp"
 
 namespace sph {
@@ -102,21 +103,50 @@ std::shared_ptr<const CouplingInflow> CouplingInflow::load(const std::string& pa
   c->eta_ = MonotoneCubic(ts, with_rest(eta));
   c->flux_ = MonotoneCubic(ts, with_rest(q));
   c->z_ = z;
+  c->ts_ = std::move(ts);
+  c->u_raw_ = u;
   // Water-only profile: above the top cell that is water (alpha >= kWater) each cell takes that cell's velocity.
   // interFoam's interface cells carry the air's velocity mixed in: at T = 4 s, H = 2 m their u reached -3.8 m/s
   // (alpha 0.5-0.9) where the water cells below stayed within -1.9 ... +2.3 m/s, and a layered paddle row that
   // followed them sheared the paddle's top until the SPH went unstable.
   constexpr double kWater = 0.9;
+  c->top_.assign(nt, 0);
+  for (std::size_t i = 0; i < nt; ++i)
+    for (std::size_t k = 0; k < nz; ++k)
+      if (alpha[i * nz + k] >= kWater) c->top_[i] = k;
+  c->build_profile();
+  return c;
+}
+
+std::shared_ptr<const CouplingInflow> CouplingInflow::with_linear_shape_above(double z_ref) const {
+  auto c = std::make_shared<CouplingInflow>(*this);
+  c->z_linear_ = z_ref;
+  c->build_profile();
+  return c;
+}
+
+void CouplingInflow::build_profile() {
+  const std::size_t nt = top_.size(), nz = z_.size();
+  const double k = wavenumber(2 * 3.141592653589793 / meta_.wave_period, meta_.depth);
+  // u at z_ref from the two cells around it, as u() interpolates; the cells it shapes are those above it.
+  std::size_t below = 0;
+  double w = 0;
+  if (nz > 1 && std::isfinite(z_linear_)) {
+    below = MonotoneCubic::interval(z_, z_linear_);
+    w = std::clamp((z_linear_ - z_[below]) / (z_[below + 1] - z_[below]), 0.0, 1.0);
+  }
   std::vector<std::vector<double>> col(nz, std::vector<double>(nt + 1, 0.0));
   for (std::size_t i = 0; i < nt; ++i) {
-    std::size_t top = 0;
-    for (std::size_t k = 0; k < nz; ++k)
-      if (alpha[i * nz + k] >= kWater) top = k;
-    for (std::size_t k = 0; k < nz; ++k) col[k][i + 1] = u[i * nz + std::min(k, top)];
+    const double* ui = &u_raw_[i * nz];
+    const double u_ref = nz < 2 ? ui[0] : (1 - w) * ui[below] + w * ui[below + 1];
+    for (std::size_t j = 0; j < nz; ++j) {
+      const std::size_t from = std::min(j, top_[i]);
+      col[j][i + 1] = z_[from] > z_linear_ ? u_ref * std::cosh(k * z_[from]) / std::cosh(k * z_linear_) : ui[from];
+    }
   }
-  c->u_.reserve(nz);
-  for (std::size_t k = 0; k < nz; ++k) c->u_.emplace_back(ts, std::move(col[k]));
-  return c;
+  u_.clear();
+  u_.reserve(nz);
+  for (std::size_t j = 0; j < nz; ++j) u_.emplace_back(ts_, std::move(col[j]));
 }
 
 double CouplingInflow::u(double t, double z) const {

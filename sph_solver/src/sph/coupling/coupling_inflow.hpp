@@ -4,7 +4,9 @@
 // Hermite polynomials (Fritsch & Carlson 1980): smooth between the far-field samples, which are far
 // sparser than SPH steps, and free of the overshoot a plain cubic spline adds at a steep crest.
 // Velocities are the water-only profile: cells above the top water cell (alpha >= 0.9; the interface cells
-// are a mixture with the air) carry that cell's velocity, so nothing air-side is imposed.
+// are a mixture with the air) carry that cell's velocity, so nothing air-side is imposed. Optionally the water
+// cells above a height z_ref take u(z_ref, t) cosh(kz)/cosh(k z_ref) instead of their own u (README, coupled
+// flume: interFoam's u is 30-40 % below the wave's in the band under the trough).
 #include <memory>
 #include <string>
 #include <vector>
@@ -39,6 +41,10 @@ class CouplingInflow {
   double flux(double t) const { return flux_(t); }   // Q = integral of alpha u dz (m^2/s)
   double u(double t, double z_above_bed) const;      // horizontal velocity of the water column (m/s)
   double t_end() const { return t_end_; }
+  // A copy whose water cells above z_ref (m above the bed) take u(z_ref, t) cosh(kz)/cosh(k z_ref), k the linear
+  // wavenumber of the file's wave_period: the shape, not the size, of the velocity there comes from linear theory.
+  std::shared_ptr<const CouplingInflow> with_linear_shape_above(double z_ref) const;
+  double linear_shape_above() const { return z_linear_; }  // +inf: the far field's u in every water cell
   const CouplingMeta& meta() const { return meta_; }
   const std::string& path() const { return path_; }
 
@@ -47,8 +53,14 @@ class CouplingInflow {
   CouplingMeta meta_;
   double t_end_ = 0;
   MonotoneCubic eta_, flux_;
+  std::vector<double> ts_;                // sample times with the implied t = 0
   std::vector<double> z_;                 // cell centres above the bed
+  std::vector<double> u_raw_;             // the file's u, (nt, nz), and the index of each sample's top water cell
+  std::vector<std::size_t> top_;
+  double z_linear_ = 1.0 / 0.0;
   std::vector<MonotoneCubic> u_;          // one interpolant per cell
+
+  void build_profile();
 };
 
 }  // namespace sph

@@ -355,6 +355,18 @@ void read_coupled_paddle(Section& m, PistonSpec& ps, const std::string& source) 
   ps.coupling_mode = m.choice("coupling_mode", "flux_piston", {"flux_piston", "profile"}) == "profile"
                          ? PistonSpec::CouplingMode::Profile
                          : PistonSpec::CouplingMode::FluxPiston;
+  // interFoam's u in the band under the trough is 30-40 % below the wave's at H = 2 m (T = 4 and 7 s, also on
+  // a uniform mesh); rows that follow it make a wave that loses its energy twice as fast along the flume. Its
+  // water cells from one wave height below the nominal trough up take the linear shape instead (README).
+  if (ps.coupling_mode == PistonSpec::CouplingMode::Profile) {
+    const double trough = meta.depth - 0.5 * meta.wave_height;
+    const double band = m.number("profile_linear_band", meta.wave_height,
+                                 "m (below the far field's trough; 0 follows the far field's u)",
+                                 0, trough);
+    if (band > 0) ps.coupling = ps.coupling->with_linear_shape_above(trough - band);
+  } else if (m.has("profile_linear_band")) {
+    m.fail("profile_linear_band", "applies to coupling_mode = \"profile\" only; remove it or set coupling_mode = \"profile\"");
+  }
   ps.transfer_correction = m.boolean("transfer_correction", true);
   ps.signal_gain = m.number("signal_gain", 1, "(a factor on the far field's paddle signal)", 0.5, 2.0);
   if (std::abs(meta.depth - ps.depth) > 1e-6 * ps.depth)
