@@ -163,8 +163,8 @@ def load_bases(work: Path) -> dict[str, tuple[dict, bytes]]:
     coupled["wall"][1]["motion"].pop("energy_calibration")  # the workflow's key, not the solver's
     biesel = copy.deepcopy(coupled)
     motion = biesel["wall"][1]["motion"]
-    for key in ("coupling_mode", "transfer_correction"):
-        motion.pop(key)
+    for key in ("coupling_mode", "transfer_correction", "profile_linear_band"):
+        motion.pop(key, None)
     motion.update(theory="biesel", height=2.0, period=T_WAVE)
     out["coupled_flume"] = (biesel, dumps(biesel))
     coupled["wall"][1]["motion"].update(coupling_file="coupling.h5", coupling_x=X_C)
@@ -555,6 +555,12 @@ class Mutator:
         s = self.scene(base)
         s["time"]["end"] = 1e300
         self.add(base, "coupling", dumps(s), key="time.end", names=("time.end",), must_fail=True)
+        # The layered paddle's band under the trough: below the bed, negative, or named for a flux piston.
+        for mode, band in (("profile", -1.0), ("profile", 1e6), ("flux_piston", 1.0)):
+            s = self.scene(base)
+            s["wall"][1]["motion"].update(coupling_mode=mode, profile_linear_band=band)
+            self.add(base, "coupling", dumps(s), key="wall[1].motion.profile_linear_band",
+                     names=("wall[1].motion.profile_linear_band",), must_fail=True)
 
     # A paddle driven by a CSV series that is not two increasing columns of numbers.
     def series(self, rng, base):

@@ -246,7 +246,7 @@ TEST(CouplingInflow, ProfileTakesTheLinearShapeInTheBandUnderTheTrough) {
   const auto raw = CouplingInflow::load(file);
   double worst = 0, worst_raw = 0, below = 0;
   for (double t = 20; t < 24; t += 0.05) {
-    for (double z = 8.7; z < wave.h - wave.a; z += 0.05) {  // always water
+    for (double z = 8.7; z < 9.375; z += 0.05) {  // below the lowest top water cell's centre: always shaped
       worst = std::max(worst, std::abs(shaped.u(t, z) - wave.u(t, z)));
       worst_raw = std::max(worst_raw, std::abs(raw->u(t, z) - wave.u(t, z)));
     }
@@ -254,12 +254,22 @@ TEST(CouplingInflow, ProfileTakesTheLinearShapeInTheBandUnderTheTrough) {
   }
   const double scale = wave.a * wave.w() / std::tanh(wave.k() * wave.h);  // the surface's u
   EXPECT_GT(worst_raw, 0.2 * scale) << "the file has no hole to fill";
-  EXPECT_LT(worst, 0.02 * scale) << "the band does not follow the linear shape";
+  EXPECT_LT(worst, 0.005 * scale) << "the band does not follow the linear shape";
   EXPECT_EQ(below, 0.0) << "the cells below the band changed";
 
-  // 0 follows the far field's u; a flux piston has no rows to shape, and naming the band there is refused.
-  const Scene off = parse_scene(coupled_scene(file, 10, 30, "coupling_mode = \"profile\"\nprofile_linear_band = 0\n"), "off.toml");
-  EXPECT_DOUBLE_EQ(off.walls[1].motion.piston.coupling->u(21.3, 9.2), raw->u(21.3, 9.2));
+  // 0 follows the far field's u; the widest band starts at the bed and leaves the bottom cell as it is, a wider
+  // one is refused; a flux piston has no rows to shape, and naming the band there is refused.
+  auto with_band = [&](const std::string& band) {
+    return parse_scene(coupled_scene(file, 10, 30, "coupling_mode = \"profile\"\nprofile_linear_band = " + band + "\n"), "band.toml");
+  };
+  EXPECT_DOUBLE_EQ(with_band("0").walls[1].motion.piston.coupling->u(21.3, 9.2), raw->u(21.3, 9.2));
+  EXPECT_DOUBLE_EQ(with_band("9.5").walls[1].motion.piston.coupling->u(21.3, 0.125), raw->u(21.3, 0.125));
+  try {
+    with_band("10.0");
+    ADD_FAILURE() << "a band below the bed was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("profile_linear_band: 10.0 is too large; valid: <= 9.5 m"), std::string::npos) << e.what();
+  }
   try {
     parse_scene(coupled_scene(file, 10, 30, "profile_linear_band = 1.0\n"), "piston.toml");
     ADD_FAILURE() << "profile_linear_band was accepted for a flux piston";

@@ -41,6 +41,8 @@ def scene_for(period: float, mode: str = "flux_piston", transfer_correction: boo
     # proof (open loop, with and without kh/m1) measures the signal as read.
     motion.update(coupling_mode=mode, transfer_correction=transfer_correction,
                   energy_calibration=transfer_correction and absorption)
+    if mode != "profile":
+        motion.pop("profile_linear_band", None)  # the layered paddle's key; a flux piston refuses it
     if not absorption:
         motion["absorption"] = "none"
     if dp is not None:

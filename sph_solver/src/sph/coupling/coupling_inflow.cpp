@@ -6,7 +6,6 @@
 #include <tuple>
 #include <utility>
 
-#include "sph/boundaries/piston_wavemaker.hpp"
 #include "sph/io/hdf5_file.hpp"
 
 namespace sph {
@@ -127,13 +126,15 @@ std::shared_ptr<const CouplingInflow> CouplingInflow::with_linear_shape_above(do
 
 void CouplingInflow::build_profile() {
   const std::size_t nt = top_.size(), nz = z_.size();
-  const double k = wavenumber(2 * 3.141592653589793 / meta_.wave_period, meta_.depth);
-  // u at z_ref from the two cells around it, as u() interpolates; the cells it shapes are those above it.
+  const double k = 2 * 3.141592653589793 / meta_.wavelength;  // the file's linear wavelength at its period
+  // u at z_ref from the two cells around it, as u() interpolates (the bottom cell's below it); the cells it
+  // shapes are those above it.
+  const double z_ref = std::max(z_linear_, z_.front());
   std::size_t below = 0;
   double w = 0;
-  if (nz > 1 && std::isfinite(z_linear_)) {
-    below = MonotoneCubic::interval(z_, z_linear_);
-    w = std::clamp((z_linear_ - z_[below]) / (z_[below + 1] - z_[below]), 0.0, 1.0);
+  if (nz > 1 && std::isfinite(z_ref)) {
+    below = MonotoneCubic::interval(z_, z_ref);
+    w = std::clamp((z_ref - z_[below]) / (z_[below + 1] - z_[below]), 0.0, 1.0);
   }
   std::vector<std::vector<double>> col(nz, std::vector<double>(nt + 1, 0.0));
   for (std::size_t i = 0; i < nt; ++i) {
@@ -141,7 +142,7 @@ void CouplingInflow::build_profile() {
     const double u_ref = nz < 2 ? ui[0] : (1 - w) * ui[below] + w * ui[below + 1];
     for (std::size_t j = 0; j < nz; ++j) {
       const std::size_t from = std::min(j, top_[i]);
-      col[j][i + 1] = z_[from] > z_linear_ ? u_ref * std::cosh(k * z_[from]) / std::cosh(k * z_linear_) : ui[from];
+      col[j][i + 1] = z_[from] > z_ref ? u_ref * std::cosh(k * z_[from]) / std::cosh(k * z_ref) : ui[from];
     }
   }
   u_.clear();

@@ -7,6 +7,7 @@
 // are a mixture with the air) carry that cell's velocity, so nothing air-side is imposed. Optionally the water
 // cells above a height z_ref take u(z_ref, t) cosh(kz)/cosh(k z_ref) instead of their own u (README, coupled
 // flume: interFoam's u is 30-40 % below the wave's in the band under the trough).
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -57,7 +58,7 @@ class CouplingInflow {
   std::vector<double> z_;                 // cell centres above the bed
   std::vector<double> u_raw_;             // the file's u, (nt, nz), and the index of each sample's top water cell
   std::vector<std::size_t> top_;
-  double z_linear_ = 1.0 / 0.0;
+  double z_linear_ = std::numeric_limits<double>::infinity();
   std::vector<MonotoneCubic> u_;          // one interpolant per cell
 
   void build_profile();

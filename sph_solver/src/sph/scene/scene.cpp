@@ -360,12 +360,12 @@ void read_coupled_paddle(Section& m, PistonSpec& ps, const std::string& source) 
   // water cells from one wave height below the nominal trough up take the linear shape instead (README).
   if (ps.coupling_mode == PistonSpec::CouplingMode::Profile) {
     const double trough = meta.depth - 0.5 * meta.wave_height;
-    const double band = m.number("profile_linear_band", meta.wave_height,
+    const double band = m.number("profile_linear_band", std::min(meta.wave_height, trough),
                                  "m (below the far field's trough; 0 follows the far field's u)",
                                  0, trough);
     if (band > 0) ps.coupling = ps.coupling->with_linear_shape_above(trough - band);
   } else if (m.has("profile_linear_band")) {
-    m.fail("profile_linear_band", "applies to coupling_mode = \"profile\" only; remove it or set coupling_mode = \"profile\"");
+    m.fail("profile_linear_band", "applies to coupling_mode = \"profile\" only (a flux piston has no rows to shape); valid: remove it, or set coupling_mode = \"profile\"");
   }
   ps.transfer_correction = m.boolean("transfer_correction", true);
   ps.signal_gain = m.number("signal_gain", 1, "(a factor on the far field's paddle signal)", 0.5, 2.0);
