@@ -234,15 +234,15 @@ TEST(CouplingInflow, SceneChecksTheFileAgainstTheScene) {
 }
 
 // interFoam's u is 30-40 % below the wave's in the band under the trough (H = 2 m, T = 4 and 7 s): a profile paddle
-// takes the linear shape from one wave height below the nominal trough up (the scene's default), which restores the
+// takes the linear shape from max(H, 1.5 m) below the nominal trough up (the scene's default), which restores the
 // wave's u there from the cell below the band, and leaves the cells below the band as the far field has them.
 TEST(CouplingInflow, ProfileTakesTheLinearShapeInTheBandUnderTheTrough) {
   LinearWave wave;
-  wave.a = 0.5;  // H = 1 m: the default band starts at z = 10 - 0.5 - 1 = 8.5 m, between the cells at 8.375 and 8.625 m
+  wave.a = 0.5;  // H = 1 m: the default band, max(H, 1.5 m), starts at z = 10 - 0.5 - 1.5 = 8 m, between two cells
   const std::string file = write_file(wave, 40, "owc_coupling_hole.h5", NAN, 8.7, 0.7);
   const Scene sc = parse_scene(coupled_scene(file, 10, 30, "coupling_mode = \"profile\"\n"), "hole.toml");
   const CouplingInflow& shaped = *sc.walls[1].motion.piston.coupling;
-  EXPECT_DOUBLE_EQ(shaped.linear_shape_above(), 8.5);
+  EXPECT_DOUBLE_EQ(shaped.linear_shape_above(), 8.0);
   const auto raw = CouplingInflow::load(file);
   double worst = 0, worst_raw = 0, below = 0;
   for (double t = 20; t < 24; t += 0.05) {
@@ -250,7 +250,7 @@ TEST(CouplingInflow, ProfileTakesTheLinearShapeInTheBandUnderTheTrough) {
       worst = std::max(worst, std::abs(shaped.u(t, z) - wave.u(t, z)));
       worst_raw = std::max(worst_raw, std::abs(raw->u(t, z) - wave.u(t, z)));
     }
-    for (double z = 0.5; z < 8.3; z += 0.3) below = std::max(below, std::abs(shaped.u(t, z) - raw->u(t, z)));
+    for (double z = 0.5; z < 7.8; z += 0.3) below = std::max(below, std::abs(shaped.u(t, z) - raw->u(t, z)));
   }
   const double scale = wave.a * wave.w() / std::tanh(wave.k() * wave.h);  // the surface's u
   EXPECT_GT(worst_raw, 0.2 * scale) << "the file has no hole to fill";

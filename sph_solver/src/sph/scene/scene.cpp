@@ -357,10 +357,13 @@ void read_coupled_paddle(Section& m, PistonSpec& ps, const std::string& source) 
                          : PistonSpec::CouplingMode::FluxPiston;
   // interFoam's u in the band under the trough is 30-40 % below the wave's at H = 2 m (T = 4 and 7 s, also on
   // a uniform mesh); rows that follow it make a wave that loses its energy twice as fast along the flume. Its
-  // water cells from one wave height below the nominal trough up take the linear shape instead (README).
+  // water cells from max(H, 1.5 m) below the nominal trough up take the linear shape instead (README). The hole
+  // reached 1.1-1.3 m below the trough at H = 1 and 2 m alike (T = 4 s; 1.3 m at T = 7 s, H = 2 m; the far
+  // field's cells 0.2-0.3 m tall there), so a band of H alone would start inside it at H = 1 m.
   if (ps.coupling_mode == PistonSpec::CouplingMode::Profile) {
+    constexpr double kHoleDepth = 1.5;  // m
     const double trough = meta.depth - 0.5 * meta.wave_height;
-    const double band = m.number("profile_linear_band", std::min(meta.wave_height, trough),
+    const double band = m.number("profile_linear_band", std::min(std::max(meta.wave_height, kHoleDepth), trough),
                                  "m (below the far field's trough; 0 follows the far field's u)",
                                  0, trough);
     if (band > 0) ps.coupling = ps.coupling->with_linear_shape_above(trough - band);
