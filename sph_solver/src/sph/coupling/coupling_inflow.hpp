@@ -42,8 +42,8 @@ class CouplingInflow {
   double flux(double t) const { return flux_(t); }   // Q = integral of alpha u dz (m^2/s)
   double u(double t, double z_above_bed) const;      // horizontal velocity of the water column (m/s)
   double t_end() const { return t_end_; }
-  // A copy whose water cells above z_ref (m above the bed) take u(z_ref, t) cosh(kz)/cosh(k z_ref), k the linear
-  // wavenumber of the file's wave_period: the shape, not the size, of the velocity there comes from linear theory.
+  // A copy whose water cells above z_ref (m above the bed) take u(z_ref, t) cosh(kz)/cosh(k z_ref), k = 2 pi over
+  // the file's linear wavelength: the shape, not the size, of the velocity there comes from linear theory.
   std::shared_ptr<const CouplingInflow> with_linear_shape_above(double z_ref) const;
   double linear_shape_above() const { return z_linear_; }  // +inf: the far field's u in every water cell
   const CouplingMeta& meta() const { return meta_; }
