@@ -70,8 +70,8 @@ validate: setup
 	$(PY) -m workflows validate $(CASES)
 
 # The paper's studies, SPH against RANS (runs/studies/<study>/results.json and report/); QUICK=1 for the
-# minutes-per-case variant, JOBS=N cases at a time.
-STUDY_ARGS = $(if $(QUICK),--quick) $(if $(JOBS),--jobs $(JOBS))
+# minutes-per-case variant, JOBS=N cases at a time, RANS_RANKS=N MPI ranks for each RANS chamber run.
+STUDY_ARGS = $(if $(QUICK),--quick) $(if $(JOBS),--jobs $(JOBS)) $(if $(RANS_RANKS),--rans-ranks $(RANS_RANKS))
 study-resonance study-resolution study-rough: study-%: setup
 	$(PY) -m workflows sweep $* $(STUDY_ARGS)
 

@@ -16,6 +16,7 @@ from foam_cases.wave_flume import Numerics, wavelength
 from workflows.analysis import G, fit_harmonics
 from workflows.chamber import (STANDALONE_SCENE, ChamberGeometry, GeometryError, chamber_geometry, foam_case_config,
                                sph_walls_and_gauges, standalone_scene, write_standalone_scene)
+from workflows import owc_rans
 from workflows.owc_rans import fit_free_decay, run_owc_rans
 
 RHO, H, T = 1000.0, 2.0, 7.0
@@ -228,6 +229,52 @@ def test_still_water_is_hydrostatic(cache):
     assert np.max(np.abs(still.force_back / thrust - 1.0)) < 0.03
     assert np.max(np.abs(still.force_front)) < 0.01 * thrust   # the same water on both faces
     assert max(np.max(np.abs(e)) for e in still.gauges.values()) < 0.003
+
+
+@pytest.mark.slow
+def test_the_chamber_runs_on_two_ranks_as_on_one(cache):
+    # decomposePar + mpirun interFoam -parallel (a study's --rans-ranks): the master's probes and forces are
+    # read as one rank's are, and the decomposed solve is the same flow (the column released from +0.4 m falls
+    # to -0.09 m in 3.5 s; measured: eta_in within 3.8e-5 m, the back wall's 523 kN/m within 44 N/m).
+    one = run_owc_rans(foam_case_config(geometry(), H, T, free_decay=0.5, end_periods=0.5, **TINY), progress=False)
+    numerics = dataclasses.replace(TINY["numerics"], ranks=2)
+    two = run_owc_rans(foam_case_config(geometry(), H, T, free_decay=0.5, end_periods=0.5, **{**TINY, "numerics": numerics}),
+                       progress=False)
+    assert two.run_dir != one.run_dir and not list((two.run_dir / "case").glob("processor*"))
+    assert np.array_equal(two.t, one.t)
+    assert np.max(np.abs(two.eta_in - one.eta_in)) < 0.01 * np.max(np.abs(one.eta_in))
+    assert np.max(np.abs(two.force_back - one.force_back)) < 1e-3 * np.max(np.abs(one.force_back))
+
+
+@pytest.mark.slow
+def test_a_diverging_chamber_is_reported_with_its_log_and_not_cached(tmp_path, monkeypatch):
+    # a fixed deltaT of 0.5 s (Courant numbers in the thousands) blows the tiny chamber up within a second
+    monkeypatch.setenv("OWC_CACHE_DIR", str(tmp_path / "cache"))
+    real_build = owc_rans.build_case
+
+    def build(case, case_dir):
+        layout = real_build(case, case_dir)
+        d = ParsedParameterFile(str(case_dir / "system" / "controlDict"))
+        d["adjustTimeStep"], d["deltaT"] = "no", 0.5
+        d.writeFile()
+        return layout
+    monkeypatch.setattr(owc_rans, "build_case", build)
+    with pytest.raises(owc_rans.OWCRansError, match=r"interFoam diverged at t = [\d.]+ s") as err:
+        run_owc_rans(foam_case_config(geometry(), H, T, end_periods=1, **TINY), progress=False)
+    [failed] = (tmp_path / "cache").glob("owc_rans-*.failed")
+    assert f"last 20 lines of {failed / 'case' / 'log.interFoam'}:" in str(err.value)
+    assert not list((tmp_path / "cache").glob("**/series.h5")) and not list((tmp_path / "cache").glob("*.tmp-*"))
+
+
+def test_a_chamber_series_that_is_not_finite_is_refused(tmp_path):
+    log = tmp_path / "log.interFoam"
+    log.write_text("Time = 3.5\nCourant Number mean: 0.1 max: 0.4\n")
+    t = np.arange(5.0)
+    arrays = {"t": t, "eta/eta_in": np.array([0, 0.1, np.nan, 0.2, 0.1]), "force/front_wall": np.zeros(5)}
+    with pytest.raises(owc_rans.OWCRansError, match=r"(?s)the chamber's eta/eta_in is not finite from t = 2 s on; .*"
+                                                    r"Courant Number mean: 0\.1"):
+        owc_rans._check_series(arrays, log)
+    owc_rans._check_series({**arrays, "eta/eta_in": np.zeros(5)}, log)
 
 
 def natural_period_estimate(g: ChamberGeometry) -> float:

@@ -51,6 +51,12 @@ def test_tiny_chamber_runs_both_models_and_reports(tiny_case, tmp_path):
         kp = r["K_per_period"]
         assert len(kp) == round(TINY.analysis_periods) and all(math.isfinite(k) for k in kp), r
         assert 0.9 * min(kp) <= r["K"] <= 1.1 * max(kp), r
+        # the force peaks' distribution: one low-passed peak per wave of the window, the largest the window's
+        for wall in ("front", "back"):
+            per_wave = r[f"force_{wall}_per_wave_max_N_per_m"]
+            assert len(per_wave) == round(TINY.analysis_periods), r
+            assert max(per_wave) == pytest.approx(r[f"force_{wall}_max_N_per_m"], rel=1e-12), r
+        assert r["window"][0] <= r["force_front_max_time_s"] <= r["window"][1], r
         # the incident wave the far field delivers at the wall is the one asked for (coarse mesh: 15 %)
         assert abs(r["H_incident_far_field"] / TINY.height - 1) < 0.15, r
     # both models count the water over the front wall: none at H = 2 m under a crest 6 m above still water
@@ -63,7 +69,10 @@ def test_tiny_chamber_runs_both_models_and_reports(tiny_case, tmp_path):
     text = (tmp_path / "report.md").read_text()
     assert "| sph |" in text and "| rans |" in text
     assert "Linear, inviscid theory" in text and (tmp_path / "sweep.png").is_file()
-    assert (tmp_path / "timeseries.png").stat().st_size > 10_000
+    rough = report(Study("rough", "tiny", (TINY,), (("sph", "rans"),)), tmp_path / "rough", rows)
+    assert (tmp_path / "rough" / "force_peaks.png").stat().st_size > 10_000 and "force_peaks.png" in rough.read_text()
+    assert (tmp_path / "timeseries_T7_H2_dp0.33.png").stat().st_size > 10_000
+    assert (tmp_path / "snapshot_T7_H2_dp0.33.png").is_file()
 
 
 def test_study_definitions_cover_the_paper():

@@ -2,10 +2,14 @@
 behaviour on bad input and unstable runs, through the real `sph` executable."""
 from __future__ import annotations
 
+import fcntl
 import json
+import os
+import shutil
 import signal
 import subprocess
 import time
+import tomllib
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -13,7 +17,7 @@ import h5py
 import numpy as np
 import pytest
 
-from workflows import validate
+from workflows import sph_run, validate
 from workflows.sph_run import SphRunError, resume_run, run_inputs, run_sph, stop_gracefully
 from workflows.toolchain import find_sph
 from workflows.validation import dam_break, still_tank
@@ -182,6 +186,36 @@ def test_a_stopped_validation_case_continues_from_its_checkpoint(tmp_path, monke
 
     monkeypatch.setattr(validate, "run_sph", must_not_run)
     assert validate.run_case(scene, out).summary["steps"] == resumed.summary["steps"]
+
+
+def test_a_cached_stage_stopped_part_way_continues_from_its_checkpoint(tmp_path, monkeypatch) -> None:
+    # A workflow stage (run_sph_cached: the coupled near field, a chamber case) cut short, here by --max-steps
+    # where a killed job or the end of a session would cut it: it is not cached, and the next call of the same
+    # stage continues from its checkpoint instead of starting again.
+    monkeypatch.setenv("OWC_CACHE_DIR", str(tmp_path / "cache"))
+    scene = tomllib.loads((SCENES / "stress" / "still_water.toml").read_text().replace("end = 1000.0", "end = 3.0"))
+    steps_cap: list[str] = ["--max-steps", "400"]
+    monkeypatch.setattr(sph_run, "run_sph", lambda scene_path, out, threads=None, extra_args=(), hold_fds=(): run_sph(
+        scene_path, out, threads=1, extra_args=[*extra_args, *steps_cap], hold_fds=hold_fds))
+    with pytest.raises(SphRunError, match="stopped after 400 steps .*continues from its checkpoint"):
+        sph_run.run_sph_cached(scene, threads=1)
+    [left] = (tmp_path / "cache").glob("sph-*.tmp-*")
+    assert (left / "checkpoint.h5").is_file() and [d.name for d in (tmp_path / "cache").iterdir()] == [left.name]
+    # a folder of the same run that a live process holds (its lock taken) is left alone; one with nothing to
+    # continue from is removed
+    busy = left.with_name(left.name.replace(".tmp-", ".tmp-0"))
+    shutil.copytree(left, busy)
+    held = os.open(busy / sph_run.RUN_LOCK, os.O_RDWR | os.O_CREAT)
+    fcntl.flock(held, fcntl.LOCK_EX)
+    empty = left.with_name(left.name.replace(".tmp-", ".tmp-1"))
+    empty.mkdir()
+    steps_cap.clear()
+    run_dir, result = sph_run.run_sph_cached(scene, threads=1)
+    os.close(held)
+    assert result.ok and result.summary["restarts"] == 1 and result.summary["sim_time_s"] == pytest.approx(3.0)
+    assert result.summary["steps"] > 400 and run_dir.name == left.name.split(".tmp-", 1)[0]
+    assert busy.is_dir() and not empty.exists() and not left.exists() and not (run_dir / sph_run.RUN_LOCK).exists()
+    assert sph_run.run_sph_cached(scene, threads=1) == (run_dir, None)  # finished: from the cache
 
 
 def test_a_validation_case_stopped_again_gives_no_verdict(tmp_path, monkeypatch, capsys) -> None:

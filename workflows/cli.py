@@ -73,13 +73,22 @@ def cmd_validate(args: argparse.Namespace) -> int:
 def cmd_sweep(args: argparse.Namespace) -> int:
     from . import studies
     out = args.out or RUNS / "studies" / (args.study + ("_quick" if args.quick else ""))
+    if args.rans_ranks < 1:
+        print(f"sweep --rans-ranks {args.rans_ranks}: not valid; valid: an integer >= 1", file=sys.stderr)
+        return 2
     if args.slurm:
-        print(f"wrote {studies.slurm_script(args.study, out, args.quick, threads=args.threads or 2)}")
+        array, report_job = studies.slurm_script(args.study, out, args.quick, threads=args.threads or 2,
+                                                 rans_ranks=args.rans_ranks)
+        print(f"wrote {array} and {report_job}; submit both, the report after the array:\n"
+              f"  jobid=$(sbatch --parsable {array}) && sbatch --dependency=afterany:$jobid {report_job}")
         return 0
     if args.case is not None:
-        rows = studies.run_single(args.study, out, args.quick, args.case, args.threads)
+        rows = studies.run_single(args.study, out, args.quick, args.case, args.threads, args.rans_ranks)
         return 0 if all(r.get("status") == "ok" for r in rows) else 3
-    page = studies.run_study(args.study, out, quick=args.quick, jobs=args.jobs, threads=args.threads)
+    page = studies.run_study(args.study, out, quick=args.quick, jobs=args.jobs, threads=args.threads,
+                             rans_ranks=args.rans_ranks)
+    if page is None:  # an MPI rank other than 0: rank 0 reports
+        return 0
     results = json.loads((out / "results.json").read_text())["cases"]
     for r in sorted(results, key=lambda r: (r["T"], r["H"], r["model"])):
         if r.get("status") == "ok":
@@ -162,6 +171,8 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--threads", type=int, default=None, help="OpenMP threads per SPH run")
     s.add_argument("--slurm", action="store_true", help="write a SLURM job-array script instead of running")
     s.add_argument("--case", type=int, default=None, help="run only this case (a job-array task)")
+    s.add_argument("--rans-ranks", type=int, default=1,
+                   help="MPI ranks for each RANS chamber run (decomposePar, interFoam -parallel)")
     s.set_defaults(func=cmd_sweep)
     fd = sub.add_parser("free-decay", help="the chamber's free decay, SPH against RANS (make study-free-decay)")
     fd.add_argument("--quick", action="store_true", help="the coarse variant (minutes)")

@@ -34,7 +34,7 @@ import tomli_w
 from .analysis import fit_harmonics, group_velocity, phase_lag_from_fits, piston_m1, wavenumber, wrap_phase_deg
 from .analysis.stream_function_rienecker_fenton1981 import with_first_harmonic
 from .far_field import run_far_field
-from .far_field_scene import SceneError, plan
+from .far_field_scene import FarFieldPlan, SceneError, plan
 from .sph_run import SphResult, SphRunError, run_sph_cached
 from .toolchain import find_sph
 
@@ -68,6 +68,13 @@ def _coupled_wall(scene: dict, source: str) -> int:
     return idx[0]
 
 
+def _far_field_plan(ff: dict, source: str) -> FarFieldPlan:
+    try:
+        return plan(ff)
+    except SceneError as exc:  # its keys are the far_field tables' own: say where they are
+        raise SceneError(f"{source}: in the [far_field] tables: {exc}") from None
+
+
 def plan_coupled(scene: dict, source: str = "scene") -> CoupledPlan:
     """Split a coupled scene into its far-field and SPH parts; raise SceneError naming the first bad key."""
     scene = copy.deepcopy(scene)
@@ -97,11 +104,12 @@ def plan_coupled(scene: dict, source: str = "scene") -> CoupledPlan:
         dp = float(scene["resolution"]["dp"])
     except (KeyError, TypeError, ValueError):
         raise SceneError(f"{source}: time.end and resolution.dp are required numbers") from None
-    # The far field runs two samples (T/25) past the SPH end, so that coupling.h5 covers it.
-    period = float(wave.get("period", 0) or 0)
-    ff.setdefault("time", {})["end"] = end + period / 25
+    # The far field runs two samples (T/25) past the SPH end, so that coupling.h5 covers it (a period that is
+    # not a number is left for the far field's reader to name).
+    period = wave.get("period")
+    ff.setdefault("time", {})["end"] = end + (period / 25 if isinstance(period, (int, float)) else 0.0)
     ff.setdefault("resolution", {}).setdefault("dp", dp)
-    first = plan(ff)  # resolves x_c ("auto" is one wavelength) and checks the far-field tables
+    first = _far_field_plan(ff, source)  # resolves x_c ("auto" is one wavelength) and checks the far-field tables
     x_c = first.flume.x_c
     face_x = float(scene["wall"][paddle].get("max", [0.0])[0])
     gauges = {str(g["name"]): float(g["x"]) for g in scene.get("gauge", []) if g.get("kind") == "elevation"}
@@ -113,7 +121,7 @@ def plan_coupled(scene: dict, source: str = "scene") -> CoupledPlan:
                              f"which the workflow samples in the far field itself")
         extra[name] = x_c + (x - face_x)
     flume.update(x_c=x_c, gauges=extra)
-    p = plan(ff)
+    p = _far_field_plan(ff, source)
     return CoupledPlan(name=str(scene.get("scene", {}).get("name", "coupled")), far_field_scene=ff, sph_scene=scene,
                        paddle=paddle, face_x=face_x, x_c=x_c, gauges=gauges, depth=p.flume.wave.depth,
                        height=p.flume.wave.height, period=p.flume.wave.period, ramp_time=p.flume.wave.ramp_time,

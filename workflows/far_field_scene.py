@@ -8,6 +8,7 @@ from typing import Any, Callable
 from foam_cases.wave_flume import (FlumeConfig, MeshSpec, Numerics, Spectrum, Wave, choose_theory,
                                    group_velocity, stokes_wavenumber, wavelength, wavenumber)
 from foam_cases.wave_flume.theory import IRREGULAR_THEORY, REGULAR_THEORIES
+from foam_cases.memory import mesh_memory_problem
 from coupling.checks import CheckLimits
 
 CHECK_NAMES = ("sampling_interval", "time_coverage", "incident_height", "reflection", "mean_flux")
@@ -37,7 +38,8 @@ class SceneError(ValueError):
 
 
 def _number(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
+    """A finite number: TOML's inf and nan are numbers that no flume has."""
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 def _positive(v: Any) -> bool:
@@ -175,8 +177,9 @@ def plan(scene: dict) -> FarFieldPlan:
         raise SceneError(f"wave.height = {height} m breaks in depth {depth} m (H/h > 0.78): lower wave.height")
     L, k, cg = wavelength(period, depth), wavenumber(period, depth), group_velocity(period, depth)
     if height / L > 0.142 * math.tanh(k * depth):
-        raise SceneError(f"wave.height = {height} m is steeper than the breaking limit at T = {period} s "
-                         f"(H/L = {height / L:.3f} > 0.142 tanh(kh) = {0.142 * math.tanh(k * depth):.3f})")
+        raise SceneError(f"wave.height = {height} m is steeper than the breaking limit at wave.period = {period} s "
+                         f"(H/L = {height / L:.3f} > 0.142 tanh(kh) = {0.142 * math.tanh(k * depth):.3f}): lower "
+                         f"wave.height or raise wave.period")
     choice = choose_theory(height, period, depth)
     if spectrum is not None:
         theory, reason = IRREGULAR_THEORY, "scene sets an irregular spectrum"
@@ -233,6 +236,11 @@ def plan(scene: dict) -> FarFieldPlan:
         numerics=Numerics(time_scheme=num["time_scheme"], crank_nicolson_psi=float(num["crank_nicolson_psi"]),
                           max_co=float(num["max_co"]), turbulence=num["turbulence"], ranks=num["ranks"]),
         x_c=x_c, gauges={**refl, **extra}, end_time=end, sample_interval=sample)
+    too_big = mesh_memory_problem(flume.mesh().cells)
+    if too_big:
+        key = "resolution.dp" if m["cells_per_height"] == "auto" else "mesh.cells_per_height"
+        raise SceneError(f"{key} = {dp if key == 'resolution.dp' else cph:g} gives {too_big}: raise resolution.dp "
+                         f"(or lower mesh.cells_per_height / cells_per_wavelength), or shorten the flume")
     ch = s["checks"]
     limits = CheckLimits(height_tolerance=float(ch["height_tolerance"]), reflection_max=float(ch["reflection_max"]),
                          flux_tolerance=float(ch["flux_tolerance"]), min_periods=int(ch["min_periods"]),

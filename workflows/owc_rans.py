@@ -23,7 +23,7 @@ from coupling.foam_output import read_gauges
 from foam_cases.owc_chamber import (FORCE_PATCHES, OVERTOPPING_FUNCTION, ChamberCase, ChamberLayout, build_case,
                                     check_case, read_forces, read_surface_value, template_files)
 
-from .far_field import FarFieldError, cache_root, run_interfoam
+from .far_field import LOG_TAIL_LINES, FarFieldError, cache_root, log_tail, run_interfoam
 from .toolchain import OpenFOAM, find_openfoam
 
 __all__ = ["FreeDecayFit", "OWCRansError", "OWCRansSeries", "case_hash", "fit_free_decay", "read_series", "run_owc_rans"]
@@ -96,8 +96,24 @@ def _write_series(path: Path, arrays: dict[str, np.ndarray], layout: ChamberLayo
                        wall_time_s=run["wall_time_s"], openfoam_version=run["openfoam_version"])
 
 
+def _check_series(arrays: dict[str, np.ndarray], log: Path) -> None:
+    """Every gauge, force and the overtopping must be numbers: interFoam run without its NaN trap carries a
+    diverged solution through to the end time."""
+    t = arrays["t"]
+    for name, values in arrays.items():
+        bad = ~np.isfinite(values)
+        if bad.any():
+            raise OWCRansError(f"interFoam diverged: the chamber's {name} is not finite from t = {t[np.argmax(bad)]:g} s "
+                               f"on; the run is not used and nothing is cached; last {LOG_TAIL_LINES} lines of "
+                               f"{log}:\n{log_tail(log)}")
+
+
 def simulate(case: ChamberCase, foam: OpenFOAM, progress: bool) -> Path:
-    """The run folder for `case`: from the cache, or built and run under a temporary name then renamed."""
+    """The run folder for `case`: from the cache, or built and run under a temporary name then renamed.
+
+    Only a run that reached its end time with finite output is cached. A failed one (diverged, killed, stopped
+    early, unreadable output) is left as owc_rans-<hash>.failed, its log named in the OWCRansError, and the next
+    call runs it afresh."""
     run_dir = cache_root() / f"owc_rans-{case_hash(case, foam)}"
     if (run_dir / SERIES_FILE).is_file():
         return run_dir
@@ -109,14 +125,29 @@ def simulate(case: ChamberCase, foam: OpenFOAM, progress: bool) -> Path:
     layout = build_case(case, case_dir)
     try:
         wall = run_interfoam(foam, case_dir, case.end_time, case.numerics.ranks, progress)
-    except FarFieldError as exc:
-        raise OWCRansError(str(exc)) from None
+        try:
+            arrays = _read_case(case_dir, layout)
+        except (OSError, ValueError) as exc:  # FoamOutputError is a ValueError
+            raise OWCRansError(f"interFoam's chamber output cannot be read: {exc}; the run is not used and nothing "
+                               f"is cached; last {LOG_TAIL_LINES} lines of {case_dir / 'log.interFoam'}:\n"
+                               f"{log_tail(case_dir / 'log.interFoam')}") from None
+        _check_series(arrays, case_dir / "log.interFoam")
+    except BaseException as exc:  # a solver failure, bad output, or Ctrl-C: nothing of it may look finished
+        failed = run_dir.with_name(f"{run_dir.name}.failed")
+        shutil.rmtree(failed, ignore_errors=True)
+        try:
+            tmp.rename(failed)
+        except OSError:
+            raise exc from None
+        if isinstance(exc, (FarFieldError, OWCRansError)):
+            raise OWCRansError(str(exc).replace(str(tmp), str(failed))) from None
+        raise
     for proc_dir in case_dir.glob("processor*"):
         shutil.rmtree(proc_dir)  # the master wrote the probes and forces; the fields are not needed
     run = {"wall_time_s": wall, "cells": layout.cells, "ranks": case.numerics.ranks,
            "openfoam_version": foam.version, "end_time": case.end_time, "case": asdict(case)}
     (tmp / "run.json").write_text(json.dumps(run, indent=1, default=str))
-    _write_series(tmp / SERIES_FILE, _read_case(case_dir, layout), layout, run)
+    _write_series(tmp / SERIES_FILE, arrays, layout, run)
     try:
         tmp.rename(run_dir)
     except OSError:  # another process completed the same run first: use theirs

@@ -152,13 +152,19 @@ def chamber_metrics(s: ModelSeries, incident_t: np.ndarray, incident_eta: np.nda
     k_periods = _k_per_period(s, incident_t, incident_eta, period, inc.window)
     # Wall-force peaks of the signal low-passed at 4/T (zero phase): the SPH wall force carries the weakly
     # compressible model's acoustic noise, several times the wave load; raw peaks are kept beside them.
-    peaks: dict[str, float] = {}
+    peaks: dict[str, Any] = {}
+    timed: dict[str, float] = {}
     for name, f in (("force_front", s.force_front), ("force_back", s.force_back)):
         tf, ff = _finite(s.t, f)
         tu, lp = lowpass_zero_phase(tf, ff, 4.0 / period)
         sel, sel_u = (tf >= inc.window[0]) & (tf <= inc.window[1]), (tu >= inc.window[0]) & (tu <= inc.window[1])
         peaks.update({f"{name}_max": float(lp[sel_u].max()), f"{name}_min": float(lp[sel_u].min()),
                       f"{name}_raw_max": float(ff[sel].max()), f"{name}_raw_min": float(ff[sel].min())})
+        # their distribution: the low-passed peak of each whole period of the window, one per wave
+        edges = inc.window[0] + period * np.arange(int((inc.window[1] - inc.window[0]) / period + 1e-9) + 1)
+        per_wave = [lp[(tu >= a) & (tu < b)] for a, b in zip(edges[:-1], edges[1:])]
+        peaks[f"{name}_per_wave_max"] = [float(w.max()) for w in per_wave if w.size]
+        timed[f"{name}_max_time_s"] = float(tu[sel_u][np.argmax(lp[sel_u])])
     overtopping: dict[str, float] = {}
     if s.overtopping is not None:  # the volume gone over the front wall in the window, its mean rate, the run's total
         over = np.interp(inc.window, s.t, s.overtopping)
@@ -182,6 +188,7 @@ def chamber_metrics(s: ModelSeries, incident_t: np.ndarray, incident_eta: np.nda
         "mean_eta_in": float(inside.mean),
         "window": list(inc.window),
         **{f"{k}_N_per_m": v for k, v in peaks.items()},
+        **timed,
         **overtopping,
     }
 
@@ -192,8 +199,10 @@ def _incident(coupling: Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def run_case(spec: ChamberSpec, out_dir: Path, progress: bool = True, threads: int | None = None,
-             models: tuple[str, ...] = ("sph", "rans")) -> list[dict[str, Any]]:
-    """Run one case (each stage from its cache when unchanged); one results row per model."""
+             models: tuple[str, ...] = ("sph", "rans"), rans_ranks: int = 1) -> list[dict[str, Any]]:
+    """Run one case (each stage from its cache when unchanged); one results row per model. The RANS chamber
+    runs on `rans_ranks` MPI ranks (decomposePar, `interFoam -parallel`): a run option, not part of the spec,
+    though its cache entry is its own (the decomposed solve differs at round-off)."""
     g = spec.chamber()
     window = spec.window()
     rows: list[dict[str, Any]] = []
@@ -215,12 +224,13 @@ def run_case(spec: ChamberSpec, out_dir: Path, progress: bool = True, threads: i
     if "rans" in models:
         case = foam_case_config(g, spec.height, spec.period, cells_per_height=spec.rans_cells_per_height,
                                 mesh_level=spec.rans_mesh_level, end_periods=spec.end_time / spec.period,
-                                numerics=replace(DEFAULT_NUMERICS, time_scheme=spec.rans_time_scheme))
+                                numerics=replace(DEFAULT_NUMERICS, time_scheme=spec.rans_time_scheme,
+                                                 ranks=rans_ranks))
         r = run_owc_rans(case, progress=progress)
         s = ModelSeries(t=r.t, eta_in=r.eta_in, eta_out=r.eta_out, eta_reflection=list(r.eta_reflection),
                         x_reflection=list(r.x_reflection), force_front=r.force_front, force_back=r.force_back,
                         overtopping=r.overtopping)
-        rows.append({"model": "rans", **base, "cells": r.cells, "mesh_level": spec.rans_mesh_level,
+        rows.append({"model": "rans", **base, "cells": r.cells, "ranks": rans_ranks, "mesh_level": spec.rans_mesh_level,
                      "time_scheme": spec.rans_time_scheme,
                      "cells_per_height": spec.rans_cells_per_height, "status": "ok", "wall_time_s": r.wall_time_s,
                      "run_dir": str(r.run_dir), **chamber_metrics(s, t_inc, eta_inc, spec.period, g.depth, window)})

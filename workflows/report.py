@@ -16,7 +16,7 @@ import h5py
 import matplotlib.pyplot as plt
 import numpy as np
 
-__all__ = ["plot_convergence", "plot_cost_error", "plot_snapshot", "plot_sweep", "plot_timeseries", "write_report"]
+__all__ = ["plot_convergence", "plot_cost_error", "plot_force_peaks", "plot_snapshot", "plot_sweep", "plot_timeseries", "write_report"]
 
 COLUMNS = ("model", "T", "H", "dp", "cells", "K", "K_zero_crossing", "K_separated", "K_period_spread", "phi_deg",
            "phi_out_in_deg", "reflection", "force_front_max_N_per_m", "force_back_max_N_per_m", "overtopping_m3_per_m",
@@ -101,6 +101,25 @@ def plot_sweep(rows: list[dict], x: str, ys: Sequence[str], path: Path, xlabel: 
         ax.grid(alpha=0.3)
         ax.legend()
     axes[-1, 0].set_xlabel(xlabel)
+    return _save(fig, path)
+
+
+def plot_force_peaks(rows: list[dict], path: Path) -> Path:
+    """The distribution of the wall-force peaks against H: each wave's low-passed peak (one point per period of
+    the window) on the front and the back wall, SPH and RANS side by side."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.5))  # the back wall carries the still water's thrust too
+    for ax, wall in zip(axes, ("front", "back")):
+        for k, (model, marker) in enumerate((("sph", "o"), ("rans", "s"))):
+            h, peaks = [], []
+            for r in (r for r in rows if r.get("model") == model):
+                per_wave = r.get(f"force_{wall}_per_wave_max_N_per_m") or []
+                h += [r["H"] + (k - 0.5) * 0.12] * len(per_wave)  # the two models side by side at each H
+                peaks += per_wave
+            if peaks:
+                ax.plot(h, np.asarray(peaks) / 1e3, marker, color=f"C{k}", ms=4, alpha=0.7, label=model.upper())
+        ax.set(xlabel="H (m)", ylabel="F_x (kN/m)", title=f"{wall} wall: peak force of each wave")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
     return _save(fig, path)
 
 

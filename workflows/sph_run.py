@@ -1,12 +1,14 @@
 """The SPH stage: run the `sph` executable on a scene and read its summary."""
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
 import os
 import shutil
 import subprocess
 import sys
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -58,10 +60,10 @@ def sph_command(program: list[str], ranks: int, threads: int | None) -> list[str
 
 
 def run_sph(scene: Path, out_dir: Path, overrides: list[str] = (), threads: int | None = None,
-            extra_args: list[str] = (), ranks: int | None = None) -> SphResult:
+            extra_args: list[str] = (), ranks: int | None = None, hold_fds: tuple[int, ...] = ()) -> SphResult:
     """Run one SPH scene, on `ranks` MPI ranks (default: $SPH_RANKS, else 1) of `threads` threads each;
     scene errors raise SphRunError with the solver's message, an unstable run returns its summary
-    (status names the cause) so the caller decides."""
+    (status names the cause) so the caller decides. The solver inherits `hold_fds` (a run folder's lock)."""
     cmd = [str(find_sph()), "run", str(scene), "--out", str(out_dir)]
     for o in overrides:
         cmd += ["--set", o]
@@ -71,7 +73,8 @@ def run_sph(scene: Path, out_dir: Path, overrides: list[str] = (), threads: int 
         cmd.append("--no-progress")
     cmd += list(extra_args)
     cmd = sph_command(cmd, ranks_wanted(ranks), threads)
-    with subprocess.Popen(cmd, stderr=None if progress_wanted() else subprocess.PIPE, text=True) as proc:
+    with subprocess.Popen(cmd, stderr=None if progress_wanted() else subprocess.PIPE, text=True,
+                          pass_fds=hold_fds) as proc:
         try:
             _, stderr = proc.communicate()
         except KeyboardInterrupt:
@@ -133,12 +136,47 @@ def resume_run(out: Path, inputs: dict[str, Any]) -> tuple[SphResult | None, boo
 SPH_RUN_FORMAT = 1  # bump when a cached SPH run folder's layout changes
 
 
+RUN_LOCK = ".running"  # in a cached run's temporary folder: locked while a process (workflow or solver) runs it
+
+
+def _lock(folder: Path) -> int | None:
+    """An open descriptor holding `folder`'s run lock, or None when another process holds it. The solver
+    inherits it, so the lock lasts while either the workflow or its solver is alive, wherever they run."""
+    fd = os.open(folder / RUN_LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        return None
+    return fd
+
+
+def _left_behind(run_dir: Path) -> tuple[Path, int] | None:
+    """A temporary folder of this same run (its name is the digest of everything the run is made from) that no
+    process runs any more, stopped before its end with a checkpoint to continue from, and the lock now taken on
+    it; folders left with nothing to continue from are removed."""
+    found = None
+    for tmp in sorted(run_dir.parent.glob(f"{run_dir.name}.tmp-*")):
+        fd = _lock(tmp)
+        if fd is None:
+            continue
+        if found is None and (tmp / "checkpoint.h5").is_file():
+            found = (tmp, fd)
+            continue
+        if not (tmp / "checkpoint.h5").is_file():
+            shutil.rmtree(tmp, ignore_errors=True)
+        os.close(fd)
+    return found
+
+
 def run_sph_cached(scene: dict, inputs: dict[str, tuple[Path, str]] | None = None,
                    threads: int | None = None) -> tuple[Path, SphResult | None]:
     """The run folder of `scene` (a parsed scene; written as scene.toml, with `inputs` copied beside it under
     their names), from the cache or run there under a temporary name and renamed when complete. Named by the
-    scene's text, each input's digest (what the solver reads of it) and the solver binary. The result is None
-    when the folder came from the cache."""
+    scene's text, each input's digest (what the solver reads of it) and the solver binary. A run of the same
+    name that was stopped part way (its process gone: a killed job, a Ctrl-C, the end of a session) continues
+    from its checkpoint; an interrupted run is never cached. The result is None when the folder came from the
+    cache."""
     from .far_field import cache_root
     text = tomli_w.dumps(scene)
     sph = find_sph()
@@ -150,13 +188,26 @@ def run_sph_cached(scene: dict, inputs: dict[str, tuple[Path, str]] | None = Non
     run_dir = cache_root() / f"sph-{h.hexdigest()[:16]}"
     if (run_dir / "summary.json").is_file():
         return run_dir, None
-    tmp = run_dir.with_name(f"{run_dir.name}.tmp-{os.getpid()}")
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir(parents=True)
-    for name, (path, _) in (inputs or {}).items():
-        shutil.copyfile(path, tmp / name)
-    (tmp / "scene.toml").write_text(text)
-    result = run_sph(tmp / "scene.toml", tmp, threads=threads)
+    run_dir.parent.mkdir(parents=True, exist_ok=True)
+    left = _left_behind(run_dir)
+    if left is not None:
+        tmp, lock = left
+    else:
+        tmp = run_dir.with_name(f"{run_dir.name}.tmp-{os.getpid()}-{time.time_ns()}")
+        tmp.mkdir()
+        lock = _lock(tmp)
+        for name, (path, _) in (inputs or {}).items():
+            shutil.copyfile(path, tmp / name)
+        (tmp / "scene.toml").write_text(text)
+    try:
+        result = run_sph(tmp / "scene.toml", tmp, threads=threads, extra_args=["--restart"] if left else [],
+                         hold_fds=(lock,))
+    finally:
+        os.close(lock)
+    (tmp / RUN_LOCK).unlink(missing_ok=True)
+    if str(result.summary.get("status", "")).startswith("interrupted"):
+        raise SphRunError(f"SPH stage {result.summary['status']}; its folder {tmp} continues from its checkpoint "
+                          f"when the same stage runs again")
     try:
         tmp.rename(run_dir)
     except OSError:  # the same run finished elsewhere first

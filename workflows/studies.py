@@ -7,15 +7,17 @@
 Each writes `results.json` ({"cases": [row, ...]}, a row per model and case, see owc_study.run_case) and a
 report (HTML + Markdown, PNG plots, the settings) into its folder. Cases run on a local process pool
 (`jobs` at a time); under `mpirun -np N python -m workflows sweep ...` the ranks share them (mpi4py);
-`--slurm` writes a job-array script instead of running. A sweep that is interrupted resumes: finished
-cases are read back from results.json (and every stage is cached anyway).
+`--slurm` writes a job-array script instead of running. Every finished case leaves its rows in
+`cases/<case>/rows.json` at once, whichever way it ran, so a sweep that is interrupted (or an array task, or an
+MPI rank) loses no finished case: the next sweep reads them back with results.json and runs only the rest (and
+every stage is cached anyway).
 """
 from __future__ import annotations
 
 import json
 import os
 import traceback
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -26,7 +28,8 @@ from . import REPO_ROOT
 from .analysis.owc_matched_eigenfunctions import linear_chamber_response
 from .coupled import write_json
 from .owc_study import ChamberSpec, run_case, spec_with
-from .report import plot_convergence, plot_cost_error, plot_snapshot, plot_sweep, plot_timeseries, write_report
+from .report import (plot_convergence, plot_cost_error, plot_force_peaks, plot_snapshot, plot_sweep, plot_timeseries,
+                     write_report)
 
 __all__ = ["STUDIES", "Study", "run_study", "slurm_script", "study_cases"]
 
@@ -71,29 +74,44 @@ def _case_dir(out: Path, spec: ChamberSpec) -> Path:
     return out / "cases" / f"H{spec.height:g}_T{spec.period:g}_dp{spec.dp:g}_c{spec.rans_cells_per_height:g}_l{spec.rans_mesh_level}"
 
 
-def _run_one(args: tuple[ChamberSpec, tuple[str, ...], Path, int | None]) -> list[dict[str, Any]]:
-    spec, models, out, threads = args
+ROWS_FILE = "rows.json"  # a finished case's rows, in its case folder
+
+
+def _run_one(args: tuple[ChamberSpec, tuple[str, ...], Path, int | None, int]) -> list[dict[str, Any]]:
+    spec, models, out, threads, rans_ranks = args
+    case_dir = _case_dir(out, spec)
     try:
-        return run_case(spec, _case_dir(out, spec), progress=False, threads=threads, models=models)
+        rows = run_case(spec, case_dir, progress=False, threads=threads, models=models, rans_ranks=rans_ranks)
     except Exception as exc:  # a failed case is a row with its reason; the sweep carries on
-        return [{"model": m, "T": spec.period, "H": spec.height, "dp": spec.dp, "status": f"failed: {exc}",
-                 "traceback": traceback.format_exc(limit=3), "spec": asdict(spec)} for m in models]
+        rows = [{"model": m, "T": spec.period, "H": spec.height, "dp": spec.dp, "status": f"failed: {exc}",
+                 "traceback": traceback.format_exc(limit=3), "spec": asdict(spec), "run_dir": str(case_dir)}
+                for m in models]
+    case_dir.mkdir(parents=True, exist_ok=True)
+    write_json(case_dir / ROWS_FILE, {"cases": rows})
+    return rows
 
 
 def _key(row: dict) -> str:
     return json.dumps([row["model"], row["spec"]], sort_keys=True)
 
 
+def _finished_rows(out: Path) -> dict[str, dict]:
+    """The rows a sweep already has: results.json's, then each case folder's (written as the case finished, so
+    newer where both hold one)."""
+    files = [out / "results.json", *sorted((out / "cases").glob(f"*/{ROWS_FILE}"))]
+    return {_key(r): r for f in files if f.is_file() for r in json.loads(f.read_text())["cases"]}
+
+
 def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None,
-              threads: int | None = None) -> Path:
-    """Run (or resume) a study into `out`; returns the report's HTML path."""
+              threads: int | None = None, rans_ranks: int = 1) -> Path | None:
+    """Run (or resume) a study into `out`; returns the report's HTML path (None on an MPI rank other than 0,
+    which leaves results.json and the report to rank 0)."""
     study = study_cases(name, quick)
     out.mkdir(parents=True, exist_ok=True)
     results = out / "results.json"
-    done = {_key(r): r for r in json.loads(results.read_text())["cases"]} if results.is_file() else {}
-    todo = [(spec, models, out, threads) for spec, models in zip(study.cases, study.models)
-            if not all(done.get(_key({"model": m, "spec": asdict(spec)}), {}).get("status") == "ok" for m in models)]
-    rows = dict(done)
+    rows = _finished_rows(out)
+    todo = [(spec, models, out, threads, rans_ranks) for spec, models in zip(study.cases, study.models)
+            if not all(rows.get(_key({"model": m, "spec": asdict(spec)}), {}).get("status") == "ok" for m in models)]
 
     def keep(new: list[dict]) -> None:
         for r in new:
@@ -105,7 +123,7 @@ def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None
         mine = [_run_one(a) for a in todo[comm.Get_rank()::comm.Get_size()]]
         gathered = comm.gather([r for rows_ in mine for r in rows_], root=0)
         if comm.Get_rank() != 0:
-            return out / "index.html"
+            return None
         for part in gathered:
             keep(part)
     else:
@@ -115,8 +133,10 @@ def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None
                 keep(_run_one(a))
         else:
             with ProcessPoolExecutor(workers) as pool:
-                for new in pool.map(_run_one, todo):
-                    keep(new)
+                for done in as_completed([pool.submit(_run_one, a) for a in todo]):
+                    keep(done.result())
+    if not todo:
+        keep([])  # results.json from the case folders alone (an array job's tasks, a sweep stopped before its end)
     return report(study, out, list(rows.values()))
 
 
@@ -167,18 +187,25 @@ def report(study: Study, out: Path, rows: list[dict]) -> Path:
                for m in ("sph", "rans") if any(r["model"] == m for r in ok)}
         if len(ref) == 2:
             plots.append(("run time against |K - K_finest|", plot_cost_error(ok, out / "cost_error.png", ref)))
-    # Time series and a snapshot for the first case that ran both models.
-    sph = next((r for r in ok if r["model"] == "sph"), None)
-    rans = next((r for r in ok if r["model"] == "rans" and sph and r["T"] == sph["T"] and r["H"] == sph["H"]), None)
-    if sph and rans:
-        coupling = Path(sph["run_dir"]) / "coupling.h5"
-        plots.append((f"time series at T = {sph['T']:g} s, H = {sph['H']:g} m (analysis window shaded)",
-                      plot_timeseries(Path(sph["run_dir"]) / "gauges.h5", Path(rans["run_dir"]) / "series.h5",
-                                      coupling, sph["window"], out / "timeseries.png")))
-    if sph:
-        snap = plot_snapshot(Path(sph["run_dir"]) / "particles", out / "snapshot.png")
+    if study.name == "rough" and ok:
+        plots.append(("the distribution of the wall-force peaks: each wave's in the analysis window",
+                      plot_force_peaks(ok, out / "force_peaks.png")))
+    # Every case that ran both models: its time series; every SPH case: a snapshot at its front wall's largest
+    # force in the window (the impact, in rough seas; snapshots are half a period apart).
+    for sph in (r for r in ok if r["model"] == "sph"):
+        tag = f"T{sph['T']:g}_H{sph['H']:g}_dp{sph['dp']:g}"
+        rans = next((r for r in ok if r["model"] == "rans" and r["T"] == sph["T"] and r["H"] == sph["H"]), None)
+        if rans:
+            plots.append((f"time series at T = {sph['T']:g} s, H = {sph['H']:g} m, SPH dp = {sph['dp']:g} m "
+                          "(analysis window shaded)",
+                          plot_timeseries(Path(sph["run_dir"]) / "gauges.h5", Path(rans["run_dir"]) / "series.h5",
+                                          Path(sph["run_dir"]) / "coupling.h5", sph["window"],
+                                          out / f"timeseries_{tag}.png")))
+        snap = plot_snapshot(Path(sph["run_dir"]) / "particles", out / f"snapshot_{tag}.png",
+                             at=sph.get("force_front_max_time_s"))
         if snap:
-            plots.append(("SPH particles coloured by pressure (last snapshot)", snap))
+            plots.append((f"SPH particles coloured by pressure, T = {sph['T']:g} s, H = {sph['H']:g} m, "
+                          f"dp = {sph['dp']:g} m, nearest the front wall's largest force", snap))
     failed = [r for r in rows if r.get("status") != "ok"]
     summary = [f"{len(ok)} model runs finished, {len(failed)} failed; results.json beside this page.",
                "K = H1(eta_in)/H1(incident at the front-wall face, incident-only far field); phi_deg: lag of eta_in "
@@ -193,31 +220,43 @@ def report(study: Study, out: Path, rows: list[dict]) -> Path:
     return write_report(out, study.title, summary, rows, settings, plots)
 
 
-def slurm_script(name: str, out: Path, quick: bool, threads: int = 2) -> Path:
-    """A SLURM job array: one task per case (each task resumes the shared results.json), then a report."""
+def slurm_script(name: str, out: Path, quick: bool, threads: int = 2, rans_ranks: int = 1) -> tuple[Path, Path]:
+    """Two SLURM scripts: a job array with one task per case (each leaves its rows in its case folder; resubmit
+    it to resume), and the report job that collects them into results.json and the report once the array is
+    done. A task holds `rans_ranks` MPI slots for the RANS chamber (`interFoam -parallel`) and `threads`
+    cores for each of them."""
     study = study_cases(name, quick)
-    q = " --quick" if quick else ""
-    text = f"""#!/bin/bash
+    options = f"{name}{' --quick' if quick else ''} --out {out} --threads {threads} --rans-ranks {rans_ranks}"
+    resources = f"#SBATCH --ntasks={rans_ranks}\n#SBATCH --cpus-per-task={threads}\n"
+    array = f"""#!/bin/bash
 #SBATCH --job-name=owc-{name}
 #SBATCH --array=0-{len(study.cases) - 1}
-#SBATCH --cpus-per-task={threads}
 #SBATCH --output={out}/slurm-%A_%a.log
-# One chamber case per array task; rerun the same script to resume, then
-#   python -m workflows sweep {name}{q} --out {out}
-# to collect the cases into results.json and the report (finished stages come from the cache).
+{resources}# One chamber case per array task. Submit it with the report job after it:
+#   jobid=$(sbatch --parsable {out}/{name}.sbatch) && sbatch --dependency=afterany:$jobid {out}/{name}_report.sbatch
 cd {REPO_ROOT}
 export OMP_NUM_THREADS={threads}
-.venv/bin/python -m workflows sweep {name}{q} --out {out} --case $SLURM_ARRAY_TASK_ID --threads {threads}
+.venv/bin/python -m workflows sweep {options} --case $SLURM_ARRAY_TASK_ID
+"""
+    report_job = f"""#!/bin/bash
+#SBATCH --job-name=owc-{name}-report
+#SBATCH --output={out}/slurm-%j-report.log
+{resources}# After the array: the finished cases' rows into results.json and the report. A case whose task did not
+# finish (cut by --time) runs here, on the same resources, from its cached stages and checkpoint.
+cd {REPO_ROOT}
+export OMP_NUM_THREADS={threads}
+.venv/bin/python -m workflows sweep {options}
 """
     out.mkdir(parents=True, exist_ok=True)
-    path = out / f"{name}.sbatch"
-    path.write_text(text)
-    return path
+    paths = (out / f"{name}.sbatch", out / f"{name}_report.sbatch")
+    for path, text in zip(paths, (array, report_job)):
+        path.write_text(text)
+    return paths
 
 
-def run_single(name: str, out: Path, quick: bool, index: int, threads: int | None) -> list[dict]:
-    """One case of a study (a SLURM array task): its stages land in the shared cache."""
+def run_single(name: str, out: Path, quick: bool, index: int, threads: int | None, rans_ranks: int = 1) -> list[dict]:
+    """One case of a study (a SLURM array task): its rows in its case folder, its stages in the shared cache."""
     study = study_cases(name, quick)
     if not 0 <= index < len(study.cases):
         raise ValueError(f"--case {index}: the {name} study has cases 0 to {len(study.cases) - 1}")
-    return _run_one((study.cases[index], study.models[index], out, threads))
+    return _run_one((study.cases[index], study.models[index], out, threads, rans_ranks))

@@ -242,7 +242,8 @@ def validate_owc(out: Path) -> bool:
     decay = run_and_report(studies / "free_decay", quick=False)
     rows = json.loads((studies / "resonance" / "results.json").read_text())["cases"]
     checks, passed = [], True
-    for T in sorted({r["T"] for r in rows}):
+    # every period the study asks for: one that has no row (a sweep cut short) fails, it is not skipped
+    for T in [c.period for c in study_cases("resonance", quick=False).cases]:
         pair = {r["model"]: r for r in rows if r["T"] == T and r.get("status") == "ok"}
         if set(pair) != {"sph", "rans"}:
             checks.append({"T": T, "passed": False, "reason": "a model did not finish"})
@@ -262,8 +263,10 @@ def validate_owc(out: Path) -> bool:
         if c["T"] in linear:
             c["K_linear_inviscid"], c["phi_deg_linear_inviscid"] = linear[c["T"]]["K"], linear[c["T"]]["phi_deg"]
     res = json.loads((studies / "resolution" / "results.json").read_text())["cases"]
-    sph = sorted((r for r in res if r["model"] == "sph" and r.get("status") == "ok"), key=lambda r: r["dp"])
-    conv = abs(sph[0]["K"] / sph[1]["K"] - 1) if len(sph) >= 2 else None
+    resolution = study_cases("resolution", quick=False)
+    finest = sorted({c.dp for c, m in zip(resolution.cases, resolution.models) if "sph" in m})[:2]
+    sph = {r["dp"]: r["K"] for r in res if r["model"] == "sph" and r.get("status") == "ok"}
+    conv = abs(sph[finest[0]] / sph[finest[1]] - 1) if all(dp in sph for dp in finest) else None
     passed &= conv is not None and conv <= 0.05
     passed &= decay["comparison"]["passed"]
     (out / "owc.json").write_text(json.dumps({

@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from foam_cases.memory import mesh_memory_problem
 from foam_cases.wave_flume import Numerics, wavelength
 
 from .mesh import ChamberMesh, chamber_mesh
@@ -213,3 +214,7 @@ def check_case(cfg: ChamberCase) -> None:
         _fail("numerics.turbulence", num.turbulence, f"one of {', '.join(_TURBULENCE)}")
     if not isinstance(num.ranks, int) or num.ranks < 1:
         _fail("numerics.ranks", num.ranks, "an integer >= 1")
+    too_big = mesh_memory_problem(cfg.mesh().cells)
+    if too_big:
+        raise ChamberCaseError(f"cells_per_height = {cfg.cells_per_height:g}, mesh_level = {cfg.mesh_level} give "
+                               f"{too_big}: lower cells_per_height, cells_per_wavelength or mesh_level")

@@ -63,7 +63,7 @@ def stokes_wavenumber(height: float, period: float, depth: float) -> float:
     a = 0.5 * height
     k = k_linear = wavenumber(period, depth)
     for _ in range(100):
-        s = 1.0 / math.cosh(2.0 * k * depth)
+        s = 1.0 / math.cosh(2.0 * k * depth) if k * depth < 350.0 else 0.0  # deep water: sech underflows to 0
         c_euler = math.sqrt(G * math.tanh(k * depth) / k) * (1.0 + (k * a) ** 2 * (2.0 + 7.0 * s * s) / (4.0 * (1.0 - s) ** 2))
         c_linear = omega / k
         c = c_euler - G * a * a / (2.0 * c_linear * depth)

@@ -63,7 +63,8 @@ def group_velocity(period: ArrayLike, depth: ArrayLike, g: float = G) -> float |
     omega = 2.0 * np.pi / _positive_finite(period, "period")
     k = wavenumber(omega, depth, g)
     kh = k * np.asarray(depth, dtype=float)
-    cg = 0.5 * omega / k * (1.0 + 2.0 * kh / np.sinh(2.0 * kh))
+    with np.errstate(over="ignore"):  # deep water: sinh(2kh) overflows to inf and the term is 0, as it should be
+        cg = 0.5 * omega / k * (1.0 + 2.0 * kh / np.sinh(2.0 * kh))
     return float(cg) if np.ndim(cg) == 0 else cg
 
 

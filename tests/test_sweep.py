@@ -1,0 +1,145 @@
+"""The study sweep's bookkeeping: every finished case is kept the moment it finishes (local pool, SLURM array
+task, MPI rank), an interrupted sweep runs only what it lacks, and the ranks of an MPI sweep share the cases.
+
+The chamber runs themselves are replaced by a stand-in that records its calls (each takes minutes for real;
+tests/test_owc_study.py runs a real one end to end): what is under test here is which cases run, where their
+rows go and what a resumed sweep reads back.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
+from dataclasses import asdict
+from pathlib import Path
+
+import pytest
+
+from workflows import REPO_ROOT, studies
+
+QUICK_CASES = len(studies.study_cases("resonance", quick=True).cases)
+
+
+def stand_in(calls: Path, fail_period: float | None = None, stop_period: float | None = None):
+    """A run_case that appends the case's period to `calls` and returns one finished row per model."""
+    def run_case(spec, out_dir, progress=True, threads=None, models=("sph", "rans"), rans_ranks=1):
+        with calls.open("a") as f:
+            f.write(f"{spec.period} {os.getpid()} {rans_ranks}\n")
+        if spec.period == stop_period:
+            raise KeyboardInterrupt  # the sweep is stopped while this case runs
+        if spec.period == fail_period:
+            raise RuntimeError("interFoam diverged")
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        return [{"model": m, "T": spec.period, "H": spec.height, "status": "ok", "K": 1.0 + spec.period / 100,
+                 "phi_deg": 90.0, "run_dir": str(out_dir), "spec": asdict(spec)} for m in models]
+    return run_case
+
+
+@pytest.fixture
+def sweep(monkeypatch, tmp_path):
+    """(calls file, results.json path); the report is not drawn (it needs real series)."""
+    calls = tmp_path / "calls.txt"
+    calls.touch()
+    monkeypatch.setattr(studies, "report", lambda study, out, rows: out / "index.html")
+    return calls, tmp_path / "study" / "results.json"
+
+
+def periods_run(calls: Path) -> list[float]:
+    return [float(line.split()[0]) for line in calls.read_text().splitlines()]
+
+
+def rows_of(results: Path) -> dict[tuple[str, float], dict]:
+    return {(r["model"], r["T"]): r for r in json.loads(results.read_text())["cases"]}
+
+
+def test_an_interrupted_sweep_keeps_finished_cases_and_runs_only_the_rest(sweep, monkeypatch):
+    calls, results = sweep
+    out = results.parent
+    periods = [c.period for c in studies.study_cases("resonance", quick=True).cases]
+    monkeypatch.setattr(studies, "run_case", stand_in(calls, stop_period=periods[1]))
+    with pytest.raises(KeyboardInterrupt):
+        studies.run_study("resonance", out, quick=True, jobs=1)
+    assert periods_run(calls) == periods[:2]
+    assert set(rows_of(results)) == {("sph", periods[0]), ("rans", periods[0])}  # the first case, kept at once
+    assert (studies._case_dir(out, studies.study_cases("resonance", quick=True).cases[0]) / studies.ROWS_FILE).is_file()
+
+    calls.write_text("")
+    monkeypatch.setattr(studies, "run_case", stand_in(calls, fail_period=periods[2]))
+    assert studies.run_study("resonance", out, quick=True, jobs=1) == out / "index.html"
+    assert periods_run(calls) == periods[1:]  # not the finished first case
+    rows = rows_of(results)
+    assert len(rows) == 2 * QUICK_CASES
+    failed = rows[("rans", periods[2])]
+    assert failed["status"] == "failed: interFoam diverged" and "run_dir" in failed and "traceback" in failed
+
+    calls.write_text("")
+    monkeypatch.setattr(studies, "run_case", stand_in(calls))
+    studies.run_study("resonance", out, quick=True, jobs=1)
+    assert periods_run(calls) == [periods[2]]  # a failed case runs again, the finished ones do not
+    assert all(r["status"] == "ok" for r in rows_of(results).values())
+
+
+def test_the_local_pool_keeps_every_case(sweep, monkeypatch):
+    calls, results = sweep
+    monkeypatch.setattr(studies, "run_case", stand_in(calls))
+    studies.run_study("resonance", results.parent, quick=True, jobs=2)
+    assert sorted(periods_run(calls)) == sorted(c.period for c in studies.study_cases("resonance", quick=True).cases)
+    assert len(rows_of(results)) == 2 * QUICK_CASES
+
+
+def test_array_tasks_leave_rows_that_the_report_job_collects(sweep, monkeypatch):
+    calls, results = sweep
+    out = results.parent
+    array, report_job = studies.slurm_script("resonance", out, quick=True, threads=4, rans_ranks=2)
+    text = array.read_text()
+    assert f"#SBATCH --array=0-{QUICK_CASES - 1}" in text and "--case $SLURM_ARRAY_TASK_ID" in text
+    assert "#SBATCH --ntasks=2" in text and "#SBATCH --cpus-per-task=4" in text and "--rans-ranks 2" in text
+    assert f"--dependency=afterany:$jobid {report_job}" in text
+    assert "--case" not in report_job.read_text() and "--rans-ranks 2" in report_job.read_text()
+
+    monkeypatch.setattr(studies, "run_case", stand_in(calls))
+    for index in range(QUICK_CASES):  # the array's tasks, each in its own process on a cluster
+        studies.run_single("resonance", out, True, index, threads=4, rans_ranks=2)
+    assert not results.exists()
+    assert {line.split()[2] for line in calls.read_text().splitlines()} == {"2"}
+    calls.write_text("")
+    studies.run_study("resonance", out, quick=True, jobs=1, rans_ranks=2)  # the report job
+    assert periods_run(calls) == []
+    assert len(rows_of(results)) == 2 * QUICK_CASES
+    with pytest.raises(ValueError, match=f"--case {QUICK_CASES}: the resonance study has cases 0 to {QUICK_CASES - 1}"):
+        studies.run_single("resonance", out, True, QUICK_CASES, threads=1)
+
+
+MPI_SWEEP = textwrap.dedent("""
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, {tests!r})
+    from test_sweep import stand_in
+    from workflows import cli, studies
+    studies.run_case = stand_in(Path({calls!r}))
+    studies.report = lambda study, out, rows: out / "index.html"
+    sys.exit(cli.main(["sweep", "resonance", "--quick", "--out", {out!r}]))
+""")
+
+
+@pytest.mark.skipif(shutil.which("mpirun") is None, reason="mpirun not found (make setup installs openmpi-bin)")
+def test_mpi_ranks_share_the_cases_and_rank_0_reports(tmp_path):
+    from workflows.toolchain import find_mpi
+    pytest.importorskip("mpi4py")
+    calls, out = tmp_path / "calls.txt", tmp_path / "study"
+    calls.touch()
+    script = tmp_path / "sweep.py"
+    script.write_text(MPI_SWEEP.format(tests=str(Path(__file__).parent), calls=str(calls), out=str(out)))
+    cmd = find_mpi().command(2, [sys.executable, str(script)], oversubscribe=True)
+    run = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO_ROOT, timeout=300,
+                         env={**os.environ, "PYTHONPATH": str(REPO_ROOT)})
+    assert run.returncode == 0, run.stdout + run.stderr
+    lines = calls.read_text().splitlines()
+    assert sorted(float(line.split()[0]) for line in lines) == sorted(
+        c.period for c in studies.study_cases("resonance", quick=True).cases)  # each case once
+    assert len({line.split()[1] for line in lines}) == 2  # on both ranks
+    assert len(rows_of(out / "results.json")) == 2 * QUICK_CASES
+    assert run.stdout.count("resonance: ") == 1  # rank 0 alone prints the summary
