@@ -216,6 +216,10 @@ def test_a_cached_stage_stopped_part_way_continues_from_its_checkpoint(tmp_path,
     assert result.summary["steps"] > 400 and run_dir.name == left.name.split(".tmp-", 1)[0]
     assert busy.is_dir() and not empty.exists() and not left.exists() and not (run_dir / sph_run.RUN_LOCK).exists()
     assert sph_run.run_sph_cached(scene, threads=1) == (run_dir, None)  # finished: from the cache
+    # a run whose solver finished after its workflow was killed is cached as it is, not run again
+    run_dir.rename(run_dir.with_name(run_dir.name + ".tmp-orphan"))
+    monkeypatch.setattr(sph_run, "run_sph", lambda *args, **kwargs: pytest.fail("a finished run was run again"))
+    assert sph_run.run_sph_cached(scene, threads=1) == (run_dir, None) and (run_dir / "gauges.h5").is_file()
 
 
 def test_a_validation_case_stopped_again_gives_no_verdict(tmp_path, monkeypatch, capsys) -> None:

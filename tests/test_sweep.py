@@ -77,9 +77,17 @@ def test_an_interrupted_sweep_keeps_finished_cases_and_runs_only_the_rest(sweep,
 
     calls.write_text("")
     monkeypatch.setattr(studies, "run_case", stand_in(calls))
+    # a case folder of an earlier definition of the study (another analysis window) is not one of its cases
+    old = studies.study_cases("resonance", quick=True).cases[0]
+    old = studies.spec_with(old, analysis_periods=old.analysis_periods + 1)
+    foreign = out / "cases" / "earlier" / studies.ROWS_FILE
+    foreign.parent.mkdir(parents=True)
+    foreign.write_text(json.dumps({"cases": stand_in(calls)(old, foreign.parent)}))
+    calls.write_text("")
     studies.run_study("resonance", out, quick=True, jobs=1)
     assert periods_run(calls) == [periods[2]]  # a failed case runs again, the finished ones do not
     assert all(r["status"] == "ok" for r in rows_of(results).values())
+    assert len(json.loads(results.read_text())["cases"]) == 2 * QUICK_CASES  # and the earlier one is left out
 
 
 def test_the_local_pool_keeps_every_case(sweep, monkeypatch):

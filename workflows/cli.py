@@ -169,7 +169,7 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--out", type=Path, default=None)
     s.add_argument("--jobs", type=int, default=None, help="cases at a time on the local pool")
     s.add_argument("--threads", type=int, default=None, help="OpenMP threads per SPH run")
-    s.add_argument("--slurm", action="store_true", help="write a SLURM job-array script instead of running")
+    s.add_argument("--slurm", action="store_true", help="write a SLURM job-array script and its report job instead of running")
     s.add_argument("--case", type=int, default=None, help="run only this case (a job-array task)")
     s.add_argument("--rans-ranks", type=int, default=1,
                    help="MPI ranks for each RANS chamber run (decomposePar, interFoam -parallel)")

@@ -16,6 +16,8 @@ import subprocess
 import sys
 import time
 import tomllib
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -239,6 +241,25 @@ def _check_output(case: Path) -> None:
                                 f"{LOG_TAIL_LINES} lines of {case / 'log.interFoam'}:\n{log_tail(case / 'log.interFoam')}")
 
 
+@contextmanager
+def kept_as_failed(tmp: Path, run_dir: Path, error: type[Exception]) -> Iterator[None]:
+    """An interFoam run in `tmp` that fails (a FarFieldError or `error`, or Ctrl-C: nothing of it may look
+    finished) is moved to <run_dir>.failed, replacing an older one, for its log; the error, as `error`, names
+    that folder."""
+    try:
+        yield
+    except BaseException as exc:
+        failed = run_dir.with_name(f"{run_dir.name}.failed")
+        shutil.rmtree(failed, ignore_errors=True)
+        try:
+            tmp.rename(failed)
+        except OSError:
+            raise exc from None
+        if isinstance(exc, (FarFieldError, error)):
+            raise error(str(exc).replace(str(tmp), str(failed))) from None
+        raise
+
+
 def simulate(p: FarFieldPlan, foam: OpenFOAM, progress: bool) -> Path:
     """The run folder for `p`: from the cache, or built and run into a temporary name then renamed.
 
@@ -255,19 +276,9 @@ def simulate(p: FarFieldPlan, foam: OpenFOAM, progress: bool) -> Path:
     case = tmp / "case"
     build_case(p.flume, case)
     ranks = p.flume.numerics.ranks
-    try:
+    with kept_as_failed(tmp, run_dir, FarFieldError):
         wall = run_interfoam(foam, case, p.flume.end_time, ranks, progress)
         _check_output(case)
-    except BaseException as exc:  # a FarFieldError, or Ctrl-C: nothing of it may look finished
-        failed = run_dir.with_name(f"{run_dir.name}.failed")
-        shutil.rmtree(failed, ignore_errors=True)
-        try:
-            tmp.rename(failed)
-        except OSError:
-            raise exc from None
-        if isinstance(exc, FarFieldError):
-            raise FarFieldError(str(exc).replace(str(tmp), str(failed))) from None
-        raise
     cells = p.flume.mesh().cells
     (tmp / "run.json").write_text(json.dumps({
         "wall_time_s": wall, "cells": cells, "ranks": ranks, "openfoam_version": foam.version,

@@ -23,7 +23,7 @@ from coupling.foam_output import read_gauges
 from foam_cases.owc_chamber import (FORCE_PATCHES, OVERTOPPING_FUNCTION, ChamberCase, ChamberLayout, build_case,
                                     check_case, read_forces, read_surface_value, template_files)
 
-from .far_field import LOG_TAIL_LINES, FarFieldError, cache_root, log_tail, run_interfoam
+from .far_field import LOG_TAIL_LINES, cache_root, kept_as_failed, log_tail, run_interfoam
 from .toolchain import OpenFOAM, find_openfoam
 
 __all__ = ["FreeDecayFit", "OWCRansError", "OWCRansSeries", "case_hash", "fit_free_decay", "read_series", "run_owc_rans"]
@@ -123,7 +123,7 @@ def simulate(case: ChamberCase, foam: OpenFOAM, progress: bool) -> Path:
     tmp.mkdir()
     case_dir = tmp / "case"
     layout = build_case(case, case_dir)
-    try:
+    with kept_as_failed(tmp, run_dir, OWCRansError):
         wall = run_interfoam(foam, case_dir, case.end_time, case.numerics.ranks, progress)
         try:
             arrays = _read_case(case_dir, layout)
@@ -132,16 +132,6 @@ def simulate(case: ChamberCase, foam: OpenFOAM, progress: bool) -> Path:
                                f"is cached; last {LOG_TAIL_LINES} lines of {case_dir / 'log.interFoam'}:\n"
                                f"{log_tail(case_dir / 'log.interFoam')}") from None
         _check_series(arrays, case_dir / "log.interFoam")
-    except BaseException as exc:  # a solver failure, bad output, or Ctrl-C: nothing of it may look finished
-        failed = run_dir.with_name(f"{run_dir.name}.failed")
-        shutil.rmtree(failed, ignore_errors=True)
-        try:
-            tmp.rename(failed)
-        except OSError:
-            raise exc from None
-        if isinstance(exc, (FarFieldError, OWCRansError)):
-            raise OWCRansError(str(exc).replace(str(tmp), str(failed))) from None
-        raise
     for proc_dir in case_dir.glob("processor*"):
         shutil.rmtree(proc_dir)  # the master wrote the probes and forces; the fields are not needed
     run = {"wall_time_s": wall, "cells": layout.cells, "ranks": case.numerics.ranks,

@@ -160,10 +160,11 @@ def chamber_metrics(s: ModelSeries, incident_t: np.ndarray, incident_eta: np.nda
         sel, sel_u = (tf >= inc.window[0]) & (tf <= inc.window[1]), (tu >= inc.window[0]) & (tu <= inc.window[1])
         peaks.update({f"{name}_max": float(lp[sel_u].max()), f"{name}_min": float(lp[sel_u].min()),
                       f"{name}_raw_max": float(ff[sel].max()), f"{name}_raw_min": float(ff[sel].min())})
-        # their distribution: the low-passed peak of each whole period of the window, one per wave
-        edges = inc.window[0] + period * np.arange(int((inc.window[1] - inc.window[0]) / period + 1e-9) + 1)
-        per_wave = [lp[(tu >= a) & (tu < b)] for a, b in zip(edges[:-1], edges[1:])]
-        peaks[f"{name}_per_wave_max"] = [float(w.max()) for w in per_wave if w.size]
+        # their distribution: the low-passed peak of each whole period of the (whole-period) window, one per
+        # wave of a regular sea; the periods share their edges and the last one ends on the window's end
+        n = int(round((inc.window[1] - inc.window[0]) / period))
+        which = np.minimum(((tu[sel_u] - inc.window[0]) // period).astype(int), n - 1)
+        peaks[f"{name}_per_wave_max"] = [float(lp[sel_u][which == i].max()) for i in range(n) if np.any(which == i)]
         timed[f"{name}_max_time_s"] = float(tu[sel_u][np.argmax(lp[sel_u])])
     overtopping: dict[str, float] = {}
     if s.overtopping is not None:  # the volume gone over the front wall in the window, its mean rate, the run's total

@@ -6,6 +6,7 @@ import hashlib
 import json
 import os
 import shutil
+import socket
 import subprocess
 import sys
 import time
@@ -121,7 +122,7 @@ def resume_run(out: Path, inputs: dict[str, Any]) -> tuple[SphResult | None, boo
         summary = out / "summary.json"
         if summary.is_file():
             s = json.loads(summary.read_text())
-            if not str(s.get("status", "")).startswith("interrupted"):
+            if not interrupted(s):
                 return SphResult(out_dir=out, summary=s, returncode=0), False
         return None, (out / "checkpoint.h5").is_file()
     if out.is_dir() and any(out.iterdir()):
@@ -139,31 +140,47 @@ SPH_RUN_FORMAT = 1  # bump when a cached SPH run folder's layout changes
 RUN_LOCK = ".running"  # in a cached run's temporary folder: locked while a process (workflow or solver) runs it
 
 
+def interrupted(summary: dict) -> bool:
+    """Whether a run stopped before its end (a signal, --max-steps) and can continue from its checkpoint."""
+    return str(summary.get("status", "")).startswith("interrupted")
+
+
 def _lock(folder: Path) -> int | None:
-    """An open descriptor holding `folder`'s run lock, or None when another process holds it. The solver
-    inherits it, so the lock lasts while either the workflow or its solver is alive, wherever they run."""
-    fd = os.open(folder / RUN_LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+    """An open descriptor holding `folder`'s run lock; None when another process holds it, when the folder is
+    gone, or when the file system has no flock (then nothing is ever adopted: a stopped run starts again). The
+    solver (or mpirun) inherits it, so the lock lasts while the workflow or its solver is alive."""
+    try:
+        fd = os.open(folder / RUN_LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+    except FileNotFoundError:
+        return None
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
+    except OSError:  # BlockingIOError: held; ENOSYS, EOPNOTSUPP, ENOLCK: no locks on this file system
         os.close(fd)
         return None
     return fd
 
 
 def _left_behind(run_dir: Path) -> tuple[Path, int] | None:
-    """A temporary folder of this same run (its name is the digest of everything the run is made from) that no
-    process runs any more, stopped before its end with a checkpoint to continue from, and the lock now taken on
-    it; folders left with nothing to continue from are removed."""
+    """Temporary folders of this same run (the name is the digest of everything the run is made from) that no
+    process holds: one whose solver finished after its workflow died is cached as it is; the first one stopped
+    with a checkpoint is returned with its lock, to continue; the others are removed."""
     found = None
     for tmp in sorted(run_dir.parent.glob(f"{run_dir.name}.tmp-*")):
         fd = _lock(tmp)
         if fd is None:
             continue
-        if found is None and (tmp / "checkpoint.h5").is_file():
+        summary = tmp / "summary.json"
+        if not tmp.is_dir():  # its owner renamed it into the cache before letting go of the lock
+            os.close(fd)
+            continue
+        if summary.is_file() and not interrupted(json.loads(summary.read_text())) and not run_dir.exists():
+            tmp.rename(run_dir)
+            (run_dir / RUN_LOCK).unlink(missing_ok=True)
+        elif found is None and (tmp / "checkpoint.h5").is_file() and not run_dir.exists():
             found = (tmp, fd)
             continue
-        if not (tmp / "checkpoint.h5").is_file():
+        else:
             shutil.rmtree(tmp, ignore_errors=True)
         os.close(fd)
     return found
@@ -174,9 +191,9 @@ def run_sph_cached(scene: dict, inputs: dict[str, tuple[Path, str]] | None = Non
     """The run folder of `scene` (a parsed scene; written as scene.toml, with `inputs` copied beside it under
     their names), from the cache or run there under a temporary name and renamed when complete. Named by the
     scene's text, each input's digest (what the solver reads of it) and the solver binary. A run of the same
-    name that was stopped part way (its process gone: a killed job, a Ctrl-C, the end of a session) continues
-    from its checkpoint; an interrupted run is never cached. The result is None when the folder came from the
-    cache."""
+    name that was stopped part way (no process holds its folder's lock: a killed job, a Ctrl-C, the end of a
+    session) continues from its checkpoint; an interrupted run is never cached. The result is None when the
+    folder came from the cache."""
     from .far_field import cache_root
     text = tomli_w.dumps(scene)
     sph = find_sph()
@@ -190,26 +207,40 @@ def run_sph_cached(scene: dict, inputs: dict[str, tuple[Path, str]] | None = Non
         return run_dir, None
     run_dir.parent.mkdir(parents=True, exist_ok=True)
     left = _left_behind(run_dir)
+    if (run_dir / "summary.json").is_file():  # an orphaned solver had finished it
+        return run_dir, None
     if left is not None:
         tmp, lock = left
     else:
-        tmp = run_dir.with_name(f"{run_dir.name}.tmp-{os.getpid()}-{time.time_ns()}")
-        tmp.mkdir()
-        lock = _lock(tmp)
-        for name, (path, _) in (inputs or {}).items():
-            shutil.copyfile(path, tmp / name)
-        (tmp / "scene.toml").write_text(text)
+        # filled under a name no other process looks at, and locked, before it becomes a .tmp- folder
+        stamp = f"{socket.gethostname()}-{os.getpid()}-{time.time_ns()}"
+        new = run_dir.with_name(f"{run_dir.name}.new-{stamp}")
+        new.mkdir()
+        lock = _lock(new)
+        try:
+            for name, (path, _) in (inputs or {}).items():
+                shutil.copyfile(path, new / name)
+            (new / "scene.toml").write_text(text)
+        except BaseException:
+            if lock is not None:
+                os.close(lock)
+            shutil.rmtree(new, ignore_errors=True)
+            raise
+        tmp = run_dir.with_name(f"{run_dir.name}.tmp-{stamp}")
+        new.rename(tmp)
     try:
         result = run_sph(tmp / "scene.toml", tmp, threads=threads, extra_args=["--restart"] if left else [],
-                         hold_fds=(lock,))
+                         hold_fds=() if lock is None else (lock,))
+        if interrupted(result.summary):
+            raise SphRunError(f"SPH stage {result.summary['status']}; its folder {tmp} continues from its "
+                              f"checkpoint when the same stage runs again")
+        try:  # still holding the lock: nobody adopts a folder on its way into the cache
+            tmp.rename(run_dir)
+        except OSError:  # the same run finished elsewhere first
+            shutil.rmtree(tmp)
+        else:
+            (run_dir / RUN_LOCK).unlink(missing_ok=True)
     finally:
-        os.close(lock)
-    (tmp / RUN_LOCK).unlink(missing_ok=True)
-    if str(result.summary.get("status", "")).startswith("interrupted"):
-        raise SphRunError(f"SPH stage {result.summary['status']}; its folder {tmp} continues from its checkpoint "
-                          f"when the same stage runs again")
-    try:
-        tmp.rename(run_dir)
-    except OSError:  # the same run finished elsewhere first
-        shutil.rmtree(tmp)
+        if lock is not None:
+            os.close(lock)
     return run_dir, result

@@ -7,7 +7,7 @@
 Each writes `results.json` ({"cases": [row, ...]}, a row per model and case, see owc_study.run_case) and a
 report (HTML + Markdown, PNG plots, the settings) into its folder. Cases run on a local process pool
 (`jobs` at a time); under `mpirun -np N python -m workflows sweep ...` the ranks share them (mpi4py);
-`--slurm` writes a job-array script instead of running. Every finished case leaves its rows in
+`--slurm` writes a job-array script and its report job instead of running. Every finished case leaves its rows in
 `cases/<case>/rows.json` at once, whichever way it ran, so a sweep that is interrupted (or an array task, or an
 MPI rank) loses no finished case: the next sweep reads them back with results.json and runs only the rest (and
 every stage is cached anyway).
@@ -109,7 +109,8 @@ def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None
     study = study_cases(name, quick)
     out.mkdir(parents=True, exist_ok=True)
     results = out / "results.json"
-    rows = _finished_rows(out)
+    wanted = {_key({"model": m, "spec": asdict(spec)}) for spec, models in zip(study.cases, study.models) for m in models}
+    rows = {k: r for k, r in _finished_rows(out).items() if k in wanted}  # not a case of an earlier definition
     todo = [(spec, models, out, threads, rans_ranks) for spec, models in zip(study.cases, study.models)
             if not all(rows.get(_key({"model": m, "spec": asdict(spec)}), {}).get("status") == "ok" for m in models)]
 
@@ -120,6 +121,7 @@ def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None
 
     comm = _mpi_world()
     if comm is not None and comm.Get_size() > 1:
+        todo = comm.bcast(todo, root=0)  # one list for all: a rank that read the folders later would split another
         mine = [_run_one(a) for a in todo[comm.Get_rank()::comm.Get_size()]]
         gathered = comm.gather([r for rows_ in mine for r in rows_], root=0)
         if comm.Get_rank() != 0:
@@ -196,8 +198,8 @@ def report(study: Study, out: Path, rows: list[dict]) -> Path:
         tag = f"T{sph['T']:g}_H{sph['H']:g}_dp{sph['dp']:g}"
         rans = next((r for r in ok if r["model"] == "rans" and r["T"] == sph["T"] and r["H"] == sph["H"]), None)
         if rans:
-            plots.append((f"time series at T = {sph['T']:g} s, H = {sph['H']:g} m, SPH dp = {sph['dp']:g} m "
-                          "(analysis window shaded)",
+            plots.append((f"time series at T = {sph['T']:g} s, H = {sph['H']:g} m, SPH dp = {sph['dp']:g} m, RANS "
+                          f"{rans['cells']:,} cells (analysis window shaded)",
                           plot_timeseries(Path(sph["run_dir"]) / "gauges.h5", Path(rans["run_dir"]) / "series.h5",
                                           Path(sph["run_dir"]) / "coupling.h5", sph["window"],
                                           out / f"timeseries_{tag}.png")))
@@ -245,7 +247,7 @@ export OMP_NUM_THREADS={threads}
 # finish (cut by --time) runs here, on the same resources, from its cached stages and checkpoint.
 cd {REPO_ROOT}
 export OMP_NUM_THREADS={threads}
-.venv/bin/python -m workflows sweep {options}
+.venv/bin/python -m workflows sweep {options} --jobs 1
 """
     out.mkdir(parents=True, exist_ok=True)
     paths = (out / f"{name}.sbatch", out / f"{name}_report.sbatch")
