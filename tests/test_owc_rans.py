@@ -17,6 +17,7 @@ from workflows.analysis import G, fit_harmonics
 from workflows.chamber import (STANDALONE_SCENE, ChamberGeometry, GeometryError, chamber_geometry, foam_case_config,
                                sph_walls_and_gauges, standalone_scene, write_standalone_scene)
 from workflows import owc_rans
+from workflows.far_field import refuse_non_finite
 from workflows.owc_rans import fit_free_decay, run_owc_rans
 
 RHO, H, T = 1000.0, 2.0, 7.0
@@ -273,8 +274,8 @@ def test_a_chamber_series_that_is_not_finite_is_refused(tmp_path):
     arrays = {"t": t, "eta/eta_in": np.array([0, 0.1, np.nan, 0.2, 0.1]), "force/front_wall": np.zeros(5)}
     with pytest.raises(owc_rans.OWCRansError, match=r"(?s)the chamber's eta/eta_in is not finite from t = 2 s on; .*"
                                                     r"Courant Number mean: 0\.1"):
-        owc_rans._check_series(arrays, log)
-    owc_rans._check_series({**arrays, "eta/eta_in": np.zeros(5)}, log)
+        refuse_non_finite(t, arrays, "the chamber", log, owc_rans.OWCRansError)
+    refuse_non_finite(t, {**arrays, "eta/eta_in": np.zeros(5)}, "the chamber", log, owc_rans.OWCRansError)
 
 
 def natural_period_estimate(g: ChamberGeometry) -> float:

@@ -223,22 +223,31 @@ def run_interfoam(foam: OpenFOAM, case: Path, end_time: float, ranks: int, progr
     return _run_solver(solver, case, env, end_time, progress)
 
 
+def not_used(log: Path) -> str:
+    """How an error about an interFoam run's output ends: nothing of it is used, and its log's last lines."""
+    return f"the run is not used and nothing is cached; last {LOG_TAIL_LINES} lines of {log}:\n{log_tail(log)}"
+
+
+def refuse_non_finite(t: np.ndarray, series: dict[str, np.ndarray], what: str, log: Path,
+                      error: type[Exception]) -> None:
+    """Every series (first axis: the times `t`) must be numbers: interFoam run without its NaN trap (FOAM_SIGFPE
+    off) carries a diverged solution through to the end."""
+    for name, values in series.items():
+        bad = ~np.all(np.isfinite(np.reshape(values, (len(t), -1))), axis=1)
+        if bad.any():
+            raise error(f"interFoam diverged: {what}'s {name} is not finite from t = {t[np.argmax(bad)]:g} s on; "
+                        f"{not_used(log)}")
+
+
 def _check_output(case: Path) -> None:
-    """The coupling column's samples must be numbers: interFoam run without its NaN trap (FOAM_SIGFPE off)
-    carries a diverged solution through to the end."""
+    """The coupling column's samples must be readable numbers."""
+    log = case / "log.interFoam"
     try:
         layout = SamplingLayout.load(case)
         col = read_column(case, np.asarray(layout.z_faces))
     except (OSError, ValueError) as exc:  # FoamOutputError is a ValueError
-        raise FarFieldError(f"interFoam's sampled output cannot be read: {exc}; the run is not used and nothing is "
-                            f"cached; last {LOG_TAIL_LINES} lines of {case / 'log.interFoam'}:\n"
-                            f"{log_tail(case / 'log.interFoam')}") from None
-    for name, values in (("U", col.u), ("alpha.water", col.alpha)):
-        bad = ~np.all(np.isfinite(values.reshape(len(col.t), -1)), axis=1)
-        if bad.any():
-            raise FarFieldError(f"interFoam diverged: the coupling column's {name} is not finite from t = "
-                                f"{col.t[np.argmax(bad)]:g} s on; the run is not used and nothing is cached; last "
-                                f"{LOG_TAIL_LINES} lines of {case / 'log.interFoam'}:\n{log_tail(case / 'log.interFoam')}")
+        raise FarFieldError(f"interFoam's sampled output cannot be read: {exc}; {not_used(log)}") from None
+    refuse_non_finite(col.t, {"U": col.u, "alpha.water": col.alpha}, "the coupling column", log, FarFieldError)
 
 
 @contextmanager

@@ -23,7 +23,7 @@ from coupling.foam_output import read_gauges
 from foam_cases.owc_chamber import (FORCE_PATCHES, OVERTOPPING_FUNCTION, ChamberCase, ChamberLayout, build_case,
                                     check_case, read_forces, read_surface_value, template_files)
 
-from .far_field import LOG_TAIL_LINES, cache_root, kept_as_failed, log_tail, run_interfoam
+from .far_field import cache_root, kept_as_failed, not_used, refuse_non_finite, run_interfoam
 from .toolchain import OpenFOAM, find_openfoam
 
 __all__ = ["FreeDecayFit", "OWCRansError", "OWCRansSeries", "case_hash", "fit_free_decay", "read_series", "run_owc_rans"]
@@ -96,18 +96,6 @@ def _write_series(path: Path, arrays: dict[str, np.ndarray], layout: ChamberLayo
                        wall_time_s=run["wall_time_s"], openfoam_version=run["openfoam_version"])
 
 
-def _check_series(arrays: dict[str, np.ndarray], log: Path) -> None:
-    """Every gauge, force and the overtopping must be numbers: interFoam run without its NaN trap carries a
-    diverged solution through to the end time."""
-    t = arrays["t"]
-    for name, values in arrays.items():
-        bad = ~np.isfinite(values)
-        if bad.any():
-            raise OWCRansError(f"interFoam diverged: the chamber's {name} is not finite from t = {t[np.argmax(bad)]:g} s "
-                               f"on; the run is not used and nothing is cached; last {LOG_TAIL_LINES} lines of "
-                               f"{log}:\n{log_tail(log)}")
-
-
 def simulate(case: ChamberCase, foam: OpenFOAM, progress: bool) -> Path:
     """The run folder for `case`: from the cache, or built and run under a temporary name then renamed.
 
@@ -125,13 +113,12 @@ def simulate(case: ChamberCase, foam: OpenFOAM, progress: bool) -> Path:
     layout = build_case(case, case_dir)
     with kept_as_failed(tmp, run_dir, OWCRansError):
         wall = run_interfoam(foam, case_dir, case.end_time, case.numerics.ranks, progress)
+        log = case_dir / "log.interFoam"
         try:
             arrays = _read_case(case_dir, layout)
         except (OSError, ValueError) as exc:  # FoamOutputError is a ValueError
-            raise OWCRansError(f"interFoam's chamber output cannot be read: {exc}; the run is not used and nothing "
-                               f"is cached; last {LOG_TAIL_LINES} lines of {case_dir / 'log.interFoam'}:\n"
-                               f"{log_tail(case_dir / 'log.interFoam')}") from None
-        _check_series(arrays, case_dir / "log.interFoam")
+            raise OWCRansError(f"interFoam's chamber output cannot be read: {exc}; {not_used(log)}") from None
+        refuse_non_finite(arrays["t"], arrays, "the chamber", log, OWCRansError)
     for proc_dir in case_dir.glob("processor*"):
         shutil.rmtree(proc_dir)  # the master wrote the probes and forces; the fields are not needed
     run = {"wall_time_s": wall, "cells": layout.cells, "ranks": case.numerics.ranks,

@@ -109,10 +109,10 @@ def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None
     study = study_cases(name, quick)
     out.mkdir(parents=True, exist_ok=True)
     results = out / "results.json"
-    wanted = {_key({"model": m, "spec": asdict(spec)}) for spec, models in zip(study.cases, study.models) for m in models}
-    rows = {k: r for k, r in _finished_rows(out).items() if k in wanted}  # not a case of an earlier definition
-    todo = [(spec, models, out, threads, rans_ranks) for spec, models in zip(study.cases, study.models)
-            if not all(rows.get(_key({"model": m, "spec": asdict(spec)}), {}).get("status") == "ok" for m in models)]
+    keys = [[_key({"model": m, "spec": asdict(spec)}) for m in models] for spec, models in zip(study.cases, study.models)]
+    rows = {k: r for k, r in _finished_rows(out).items() if any(k in ks for ks in keys)}  # not an earlier definition's
+    todo = [(spec, models, out, threads, rans_ranks) for spec, models, ks in zip(study.cases, study.models, keys)
+            if not all(rows.get(k, {}).get("status") == "ok" for k in ks)]
 
     def keep(new: list[dict]) -> None:
         for r in new:

@@ -15,7 +15,7 @@ import numpy as np
 
 from . import REPO_ROOT
 from .analysis import piston_m1, wavenumber, wrap_phase_deg
-from .sph_run import SphResult, resume_run, run_inputs, run_sph
+from .sph_run import SphResult, interrupted, resume_run, run_inputs, run_sph
 from .validation import dam_break, still_tank, wave_flume, wave_reflection
 
 SCENES = REPO_ROOT / "scenes"
@@ -47,9 +47,8 @@ def run_case(scene: Path, out: Path) -> SphResult:
     if restart:
         print(f"{scene.stem}: continuing the run in {out} from its checkpoint")
     result = run_sph(scene, out, extra_args=["--restart"] if restart else [])
-    status = str(result.summary.get("status", ""))
-    if status.startswith("interrupted"):
-        raise RunInterrupted(f"{scene.stem}: the run in {out} stopped before its end ({status}); "
+    if interrupted(result.summary):
+        raise RunInterrupted(f"{scene.stem}: the run in {out} stopped before its end ({result.summary['status']}); "
                              f"`make validate CASES={scene.stem}` continues it from its checkpoint")
     return result
 

@@ -189,7 +189,8 @@ def check_case(cfg: ChamberCase) -> None:
     problem = cfg.gauge_problem(cfg.gauges)
     if problem:
         raise ChamberCaseError(problem)
-    wall_row = cfg.mesh().rows[1]
+    mesh = cfg.mesh()
+    wall_row = mesh.rows[1]
     below_lip, band, above_band = wall_row.sections
     if below_lip.length <= 0 or above_band.length <= 0:
         lo = wall_row.origin + below_lip.length
@@ -214,7 +215,7 @@ def check_case(cfg: ChamberCase) -> None:
         _fail("numerics.turbulence", num.turbulence, f"one of {', '.join(_TURBULENCE)}")
     if not isinstance(num.ranks, int) or num.ranks < 1:
         _fail("numerics.ranks", num.ranks, "an integer >= 1")
-    too_big = mesh_memory_problem(cfg.mesh().cells)
+    too_big = mesh_memory_problem(mesh.cells)
     if too_big:
         raise ChamberCaseError(f"cells_per_height = {cfg.cells_per_height:g}, mesh_level = {cfg.mesh_level} give "
                                f"{too_big}: lower cells_per_height, cells_per_wavelength or mesh_level")
