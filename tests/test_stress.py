@@ -20,7 +20,8 @@ def quick(tmp_path_factory):
                      overrides=("physics.density_band=[995.0, 1005.0]",))
     too_steep = replace(cases["steep_flume"], name="too_steep",
                         overrides=(f"wall[1].motion.height={1.02 * stress.steepest_height() / stress.STEEPNESS_MARGIN:.4f}",))
-    rows, page = stress.run_stress(out, quick=True, jobs=2, cases=[cases[n] for n in QUICK_SUBSET] + [broken, too_steep])
+    rows, page = stress.run_stress(out, quick=True, jobs=2, cases=[cases[n] for n in QUICK_SUBSET] + [broken, too_steep],
+                                   case_timeout_s=900)
     return {r["name"]: r for r in rows}, out, page
 
 
@@ -104,3 +105,26 @@ def test_an_interrupted_suite_resumes_and_a_finished_case_is_not_rerun(tmp_path,
     monkeypatch.setattr(stress, "run_sph", real)
     other = stress.run_case(replace(case, quick=("time.end=3",)), tmp_path, quick=True)
     assert not other["reused"] and not other["restarted"] and other["sim_time_s"] == pytest.approx(3.0)
+
+
+def test_a_case_past_its_wall_clock_limit_fails_and_continues_next_time(tmp_path):
+    case = replace(next(c for c in stress.stress_cases() if c.name == "still_water"), name="slow",
+                   # about 5 s on one thread here, well past the 1 s limit; not yet settled, so no energy limits
+                   quick=("time.end=8",), limits=stress.Limits())
+    cut = stress.run_case(case, tmp_path, quick=True, timeout_s=1.0)
+    assert cut["timed_out"] and not cut["completed"] and cut["verdict"] == "FAIL"
+    assert cut["status"].startswith("timed out: the wall-clock limit of 1 s") and 0 < cut["sim_time_s"] < 8
+    assert cut["failures"] == [cut["status"]]
+    assert (tmp_path / "slow" / "checkpoint.h5").is_file()
+    resumed = stress.run_case(case, tmp_path, quick=True)
+    assert resumed["restarted"] and resumed["completed"] and resumed["verdict"] == "pass"
+    assert resumed["sim_time_s"] == pytest.approx(8.0)
+    explored = stress.run_case(replace(case, name="slow_explored", expect_stable=False), tmp_path, quick=True,
+                               timeout_s=1.0)
+    assert explored["verdict"] == "explored: timed out" and explored["failures"] == []
+
+
+def test_a_case_timeout_must_be_positive(tmp_path):
+    for bad in (0.0, -5.0, float("nan")):
+        with pytest.raises(ValueError, match="case timeout .* valid: a number of seconds > 0"):
+            stress.run_stress(tmp_path, quick=True, cases=[], case_timeout_s=bad)

@@ -114,7 +114,8 @@ def cmd_free_decay(args: argparse.Namespace) -> int:
 
 def cmd_stress(args: argparse.Namespace) -> int:
     from .stress import OUT, run_stress
-    rows, page = run_stress(args.out or OUT, quick=args.quick, only=args.case, jobs=args.jobs, threads=args.threads)
+    rows, page = run_stress(args.out or OUT, quick=args.quick, only=args.case, jobs=args.jobs, threads=args.threads,
+                            case_timeout_s=args.case_timeout)
     for r in rows:
         extra = "; ".join(r.get("failures") or []) or (r["status"] if not r.get("completed") else "")
         extra += " (finished run reused)" if r.get("reused") else " (continued from its checkpoint)" if r.get("restarted") else ""
@@ -185,6 +186,8 @@ def parser() -> argparse.ArgumentParser:
     st.add_argument("--out", type=Path, default=None, help="default: stress/")
     st.add_argument("--jobs", type=int, default=None, help="cases at a time (default: cores / threads)")
     st.add_argument("--threads", type=int, default=1, help="OpenMP threads per case")
+    st.add_argument("--case-timeout", type=float, default=None, metavar="SECONDS",
+                    help="stop a case after this much wall time: a failure, continued from its checkpoint next time")
     st.set_defaults(func=cmd_stress)
     c = sub.add_parser("clean", help="remove run folders and caches")
     c.set_defaults(func=cmd_clean)

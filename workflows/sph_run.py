@@ -29,6 +29,7 @@ class SphResult:
     out_dir: Path
     summary: dict
     returncode: int
+    timed_out: bool = False     # stopped by run_sph's timeout_s (then its status reads "interrupted: SIGTERM ...")
 
     @property
     def ok(self) -> bool:
@@ -61,10 +62,13 @@ def sph_command(program: list[str], ranks: int, threads: int | None) -> list[str
 
 
 def run_sph(scene: Path, out_dir: Path, overrides: list[str] = (), threads: int | None = None,
-            extra_args: list[str] = (), ranks: int | None = None, hold_fds: tuple[int, ...] = ()) -> SphResult:
+            extra_args: list[str] = (), ranks: int | None = None, hold_fds: tuple[int, ...] = (),
+            timeout_s: float | None = None) -> SphResult:
     """Run one SPH scene, on `ranks` MPI ranks (default: $SPH_RANKS, else 1) of `threads` threads each;
     scene errors raise SphRunError with the solver's message, an unstable run returns its summary
-    (status names the cause) so the caller decides. The solver inherits `hold_fds` (a run folder's lock)."""
+    (status names the cause) so the caller decides. The solver inherits `hold_fds` (a run folder's lock).
+    After `timeout_s` seconds of wall time the solver is stopped as by a Ctrl-C (it checkpoints, so the run
+    can continue with --restart) and the result has timed_out set."""
     cmd = [str(find_sph()), "run", str(scene), "--out", str(out_dir)]
     for o in overrides:
         cmd += ["--set", o]
@@ -76,31 +80,36 @@ def run_sph(scene: Path, out_dir: Path, overrides: list[str] = (), threads: int 
     cmd = sph_command(cmd, ranks_wanted(ranks), threads)
     with subprocess.Popen(cmd, stderr=None if progress_wanted() else subprocess.PIPE, text=True,
                           pass_fds=hold_fds) as proc:
+        timed_out = False
         try:
-            _, stderr = proc.communicate()
+            _, stderr = proc.communicate(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            timed_out = True
+            stderr = stop_gracefully(proc, grace_s=0.0)
         except KeyboardInterrupt:
             stop_gracefully(proc)
             raise
     summary_path = out_dir / "summary.json"
     if proc.returncode in (1, 2, 5, 6) or not summary_path.exists():
         raise SphRunError((stderr or "").strip() or f"sph exited with {proc.returncode} and wrote no summary")
-    return SphResult(out_dir=out_dir, summary=json.loads(summary_path.read_text()), returncode=proc.returncode)
+    return SphResult(out_dir=out_dir, summary=json.loads(summary_path.read_text()), returncode=proc.returncode,
+                     timed_out=timed_out)
 
 
-def stop_gracefully(proc: subprocess.Popen, grace_s: float = 10.0) -> None:
-    """After a Ctrl-C: the solver ends its step and writes a checkpoint on its first SIGINT or SIGTERM (a second
-    one kills it). A terminal's Ctrl-C reached it with us; a SIGINT sent to this process alone did not, so it
-    gets one SIGTERM if it is still running after `grace_s`, and a kill if it has not stopped a minute later."""
+def stop_gracefully(proc: subprocess.Popen, grace_s: float = 10.0) -> str | None:
+    """After a Ctrl-C or a timeout: the solver ends its step and writes a checkpoint on its first SIGINT or
+    SIGTERM (a second one kills it). A terminal's Ctrl-C reached it with us; a SIGINT sent to this process alone
+    did not, so it gets one SIGTERM if it is still running after `grace_s`, and a kill if it has not stopped a
+    minute later. Returns the rest of its stderr when that was piped."""
     try:
-        proc.wait(timeout=grace_s)
-        return
+        return proc.communicate(timeout=grace_s)[1]
     except subprocess.TimeoutExpired:
         proc.terminate()
     try:
-        proc.wait(timeout=60)
+        return proc.communicate(timeout=60)[1]
     except subprocess.TimeoutExpired:
         proc.kill()
-        proc.wait()
+        return proc.communicate()[1]
 
 
 RUN_INPUTS = "run_inputs.json"  # in a resumable run's folder: the inputs it was run from (see resume_run)

@@ -155,11 +155,13 @@ def _verdict(case: StressCase, row: dict) -> list[str]:
     return why
 
 
-def run_case(case: StressCase, out_root: Path, quick: bool, threads: int | None = 1) -> dict[str, Any]:
+def run_case(case: StressCase, out_root: Path, quick: bool, threads: int | None = 1,
+             timeout_s: float | None = None) -> dict[str, Any]:
     """Run one case into out_root/<name>; a rejected scene or an unstable run is a row, never an exception.
     A folder that holds the finished run of the same scene, overrides and solver is reused; one whose run was
-    cut short (killed, or stopped by --max-steps) continues from its last checkpoint, so that an interrupted
-    suite resumes."""
+    cut short (killed, stopped by --max-steps or by `timeout_s` seconds of wall time) continues from its last
+    checkpoint, so that an interrupted suite resumes. A case stopped by the timeout is a failure (a run that
+    crawls, as one whose time step collapses slowly, never ends by itself)."""
     out = out_root / case.name
     overrides = list(case.overrides) + (list(case.quick) if quick else [])
     row: dict[str, Any] = {"name": case.name, "group": case.group, "scene": f"scenes/stress/{case.scene}",
@@ -172,7 +174,7 @@ def run_case(case: StressCase, out_root: Path, quick: bool, threads: int | None 
         row["restarted"] = restart
         if res is None:
             res = run_sph(SCENES / case.scene, out, overrides, threads=threads, ranks=1,
-                          extra_args=["--restart"] if restart else [])
+                          extra_args=["--restart"] if restart else [], timeout_s=timeout_s)
     except SphRunError as exc:
         row.update(status=f"rejected: {exc}", completed=False, wall_time_s=time.perf_counter() - t0)
         row["failures"] = [row["status"]] if case.expect_stable else []
@@ -191,10 +193,14 @@ def run_case(case: StressCase, out_root: Path, quick: bool, threads: int | None 
         energy_change=energy.get("change_fraction") if case.energy_defined else None,
         final_kinetic_fraction=(energy.get("final_kinetic_J_per_m", 0.0) / pot0) if pot0 > 0 else None,
         overtopping_m3_per_m=_overtopped(res.out_dir))
+    if res.timed_out:
+        row.update(status=f"timed out: the wall-clock limit of {timeout_s:g} s per case stopped it at t = "
+                          f"{s['sim_time_s']:.4g} s; it continues from its checkpoint on the next run of the suite",
+                   completed=False, timed_out=True)
     failures = _verdict(case, row)
     row["failures"] = failures if case.expect_stable else []
     row["verdict"] = ("pass" if not failures else "FAIL") if case.expect_stable else (
-        "explored: stable" if not failures else "explored: unstable")
+        "explored: timed out" if res.timed_out else "explored: stable" if not failures else "explored: unstable")
     row["stable"] = not failures
     return row
 
@@ -331,11 +337,13 @@ def cfl_findings(rows: list[dict]) -> dict[str, Any] | None:
 
 
 def run_stress(out: Path = OUT, quick: bool = False, only: list[str] | None = None, jobs: int | None = None,
-               threads: int = 1, runs: Path | None = None,
-               cases: list[StressCase] | None = None) -> tuple[list[dict], Path]:
+               threads: int = 1, runs: Path | None = None, cases: list[StressCase] | None = None,
+               case_timeout_s: float | None = None) -> tuple[list[dict], Path]:
     """Run the suite (or the named cases; or `cases` instead of the suite's), each into runs/<name> (default
-    runs/stress[_quick]/ for the suite's own folder, else out/runs), and write out/results.json and
-    out/index.html."""
+    runs/stress[_quick]/ for the suite's own folder, else out/runs), each stopped after `case_timeout_s`
+    seconds of wall time (default: none), and write out/results.json and out/index.html."""
+    if case_timeout_s is not None and not (math.isfinite(case_timeout_s) and case_timeout_s > 0):
+        raise ValueError(f"case timeout {case_timeout_s!r} s is not valid; valid: a number of seconds > 0")
     cases = stress_cases() if cases is None else cases
     if only:
         names = {c.name for c in cases}
@@ -348,9 +356,10 @@ def run_stress(out: Path = OUT, quick: bool = False, only: list[str] | None = No
         runs = REPO_ROOT / "runs" / ("stress_quick" if quick else "stress") if out == OUT else out / "runs"
     workers = jobs or max(1, (os.cpu_count() or 1) // threads)
     with ThreadPoolExecutor(workers) as pool:  # each case is its own solver process
-        rows = list(pool.map(lambda c: run_case(c, runs, quick, threads), cases))
+        rows = list(pool.map(lambda c: run_case(c, runs, quick, threads, case_timeout_s), cases))
     cfl = cfl_findings(rows)
-    write_json(out / "results.json", {"quick": quick, "threads_per_case": threads, "cfl": cfl, "cases": rows,
+    write_json(out / "results.json", {"quick": quick, "threads_per_case": threads, "case_timeout_s": case_timeout_s,
+                                      "cfl": cfl, "cases": rows,
                                       "limits": {c.name: asdict(c.limits) for c in cases}})
     return rows, write_page(out, rows, quick, cfl)
 
