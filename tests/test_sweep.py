@@ -8,6 +8,7 @@ rows go and what a resumed sweep reads back.
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
 import shutil
 import subprocess
@@ -90,6 +91,8 @@ def test_an_interrupted_sweep_keeps_finished_cases_and_runs_only_the_rest(sweep,
     assert len(json.loads(results.read_text())["cases"]) == 2 * QUICK_CASES  # and the earlier one is left out
 
 
+@pytest.mark.skipif(multiprocessing.get_start_method() != "fork",
+                    reason="the pool's workers see the stand-in only when they are forked from this process")
 def test_the_local_pool_keeps_every_case(sweep, monkeypatch):
     calls, results = sweep
     monkeypatch.setattr(studies, "run_case", stand_in(calls))
