@@ -13,7 +13,8 @@ import pytest
 
 import workflows.bench_accuracy as ba
 from workflows import REPO_ROOT
-from workflows.bench_accuracy import richardson, time_ratio_at_equal_error
+from workflows.analysis.richardson import richardson
+from workflows.bench_accuracy import time_ratio_at_equal_error
 
 
 @pytest.mark.parametrize("order", [1.0, 2.0, 3.3])

@@ -17,7 +17,7 @@ import math
 import pytest
 
 from workflows.owc_study import ChamberSpec, coupled_chamber_scene, run_case
-from workflows.studies import QUICK, Study, report, study_cases
+from workflows.studies import QUICK, Study, _convergence_line, convergence, report, study_cases
 
 TINY = ChamberSpec(period=7.0, dp=0.33, rans_cells_per_height=5.0, far_field_dp=0.2, analysis_periods=2.0)
 
@@ -61,6 +61,7 @@ def test_tiny_chamber_runs_both_models_and_reports(tiny_case, tmp_path):
         assert abs(r["H_incident_far_field"] / TINY.height - 1) < 0.15, r
     # both models count the water over the front wall: none at H = 2 m under a crest 6 m above still water
     sph_row, rans_row = rows
+    assert rans_row["cell_size_m"] == pytest.approx(TINY.height / TINY.rans_cells_per_height)  # mesh level 0
     assert sph_row["overtopping_total_m3_per_m"] == 0.0 and sph_row["overtopping_m3_per_m"] == 0.0, sph_row
     assert abs(rans_row["overtopping_total_m3_per_m"]) < 1e-6 and abs(rans_row["overtopping_m3_per_m"]) < 1e-6, rans_row
     study = Study("resonance", "tiny", (TINY,), (("sph", "rans"),))
@@ -92,3 +93,20 @@ def test_the_acceptance_compares_phases_the_short_way_round():
     assert phase_difference_deg(174.6, -176.4) == pytest.approx(9.0)
     assert phase_difference_deg(10.0, 350.0) == pytest.approx(20.0)
     assert phase_difference_deg(0.0, 180.0) == pytest.approx(180.0)
+
+
+def test_convergence_reads_each_model_against_its_own_resolution():
+    # K = 1 + 2 h^1.5 at dp 0.2 / 0.15 / 0.125 m (and a coarser point the limit must not use); two RANS meshes
+    sph = [{"model": "sph", "dp": h, "K": 1 + 2 * h ** 1.5} for h in (0.33, 0.2, 0.15, 0.125)]
+    rans = [{"model": "rans", "cell_size_m": h, "cells": n, "K": k} for h, n, k in ((0.2, 13142, 0.92), (0.1414, 25840, 1.01))]
+    c = convergence(sph + rans + [{"model": "rans", "K": 5.0}])  # a row without its cell size is left out
+    assert c["sph"]["h"] == [0.125, 0.15, 0.2, 0.33]
+    assert c["sph"]["change_finest_two"] == pytest.approx((1 + 2 * 0.125 ** 1.5) / (1 + 2 * 0.15 ** 1.5) - 1)
+    assert c["sph"]["richardson"]["method"] == "richardson"
+    assert c["sph"]["richardson"]["value"] == pytest.approx(1.0, abs=1e-9)
+    assert c["sph"]["richardson"]["order"] == pytest.approx(1.5, abs=1e-6)
+    assert c["rans"]["K"] == [1.01, 0.92] and c["rans"]["change_finest_two"] == pytest.approx(1.01 / 0.92 - 1)
+    assert c["rans"]["richardson"]["method"] == "finest"  # two meshes: nothing to extrapolate
+    assert "Richardson's limit K(0) = 1.000 (order 1.50)" in _convergence_line("sph", c["sph"])
+    line = _convergence_line("rans", c["rans"])
+    assert line.startswith("RANS free-surface cell = 0.141 / 0.2 m: K = 1.010 / 0.920") and "+9.8 %" in line

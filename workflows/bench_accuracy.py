@@ -35,6 +35,7 @@ import tomli_w
 
 from . import REPO_ROOT
 from .analysis.dispersion import wavelength
+from .analysis.richardson import richardson
 from .bench_sph import SCENE as BENCH_SPH_SCENE
 from .chamber import standalone_scene
 from .coupled import run_far_field_stage, write_json
@@ -43,7 +44,7 @@ from .report import write_report
 from .sph_run import run_sph
 from .toolchain import find_openfoam
 
-__all__ = ["AccuracyPlan", "GROUPS", "Stage", "assemble", "code_digest", "plan_stages", "richardson", "row_code_digests",
+__all__ = ["AccuracyPlan", "GROUPS", "Stage", "assemble", "code_digest", "plan_stages", "row_code_digests",
            "run_bench_accuracy", "stage_key", "time_ratio_at_equal_error"]
 
 OUT = REPO_ROOT / "bench"
@@ -61,46 +62,12 @@ class AccuracyPlan:
 
 
 # The front wall (1 m) needs three particles across: dp <= 0.333 m.
-FULL = AccuracyPlan(sph_dps=(0.33, 0.25, 0.2, 0.15), full_domain_dps=(0.33, 0.25, 0.2),
+FULL = AccuracyPlan(sph_dps=(0.33, 0.25, 0.2, 0.15, 0.125), full_domain_dps=(0.33, 0.25, 0.2),
                     rans_cells_per_height=10.0, rans_levels=(0, 1, 2), rans_schemes=("CrankNicolson", "Euler"),
                     base=ChamberSpec(dp=0.2, rans_cells_per_height=10.0, far_field_dp=0.1, analysis_periods=4.0))
 QUICK = AccuracyPlan(sph_dps=(0.33, 0.3, 0.27, 0.25), full_domain_dps=(0.33, 0.3),
                      rans_cells_per_height=5.0, rans_levels=(0, 1, 2), rans_schemes=("CrankNicolson", "Euler"),
                      base=ChamberSpec(dp=0.25, rans_cells_per_height=5.0, far_field_dp=0.2, analysis_periods=3.0))
-
-
-def richardson(h: Sequence[float], q: Sequence[float]) -> dict[str, Any]:
-    """Extrapolate q(h) -> h = 0 from the three finest points, q = q0 + C h^p, when they converge monotonically
-    with 0.5 <= p <= 4 (solved exactly by bisection on p for any spacing) and the extrapolation q1 - q0 is at
-    most twice the change the three points show, |q3 - q1|; otherwise the finest value. (Three points close
-    together, as dp = 0.30 / 0.27 / 0.25 m, fit p = 0.93 to the chamber's K and put K(0) at 0.65, 0.80 below
-    the finest, where dp = 0.2 and 0.15 m measured 1.30.)"""
-    pts = sorted(zip(h, q))[:3]
-    finest = {"value": pts[0][1], "method": "finest", "order": None}
-    if len(pts) < 3:
-        return finest
-    (h1, q1), (h2, q2), (h3, q3) = pts  # h1 < h2 < h3
-    d21, d32 = q2 - q1, q3 - q2
-    if d21 == 0 or d32 == 0 or (d21 > 0) != (d32 > 0):
-        return {**finest, "method": "finest (not monotone)"}
-
-    def mismatch(p: float) -> float:
-        return (h3 ** p - h2 ** p) / (h2 ** p - h1 ** p) - d32 / d21
-
-    lo, hi = 0.5, 4.0
-    if mismatch(lo) * mismatch(hi) > 0:
-        return {**finest, "method": "finest (order outside 0.5-4)"}
-    for _ in range(80):
-        mid = 0.5 * (lo + hi)
-        if mismatch(lo) * mismatch(mid) <= 0:
-            hi = mid
-        else:
-            lo = mid
-    p = 0.5 * (lo + hi)
-    c = d21 / (h2 ** p - h1 ** p)
-    if abs(c * h1 ** p) > 2 * abs(q3 - q1):
-        return {**finest, "method": "finest (extrapolation beyond twice the observed change)"}
-    return {"value": q1 - c * h1 ** p, "method": "richardson", "order": p}
 
 
 def time_ratio_at_equal_error(coupled: Sequence[tuple[float, float]], full: Sequence[tuple[float, float]]) -> list[dict]:
@@ -276,8 +243,6 @@ def _run_stage(stage: Stage, runs: Path, threads: int | None) -> dict[str, Any]:
         row = run_case(stage.spec, runs / stage.name, progress=False, threads=threads,
                        models=("rans",) if stage.group == "rans" else ("sph",))[0]
     row["variant"] = stage.spec.rans_time_scheme if stage.group == "rans" else stage.group
-    if stage.group == "rans":
-        row["cell_size_m"] = stage.spec.height / stage.spec.rans_cells_per_height / math.sqrt(2) ** stage.spec.rans_mesh_level
     return row
 
 

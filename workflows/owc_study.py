@@ -231,7 +231,8 @@ def run_case(spec: ChamberSpec, out_dir: Path, progress: bool = True, threads: i
         s = ModelSeries(t=r.t, eta_in=r.eta_in, eta_out=r.eta_out, eta_reflection=list(r.eta_reflection),
                         x_reflection=list(r.x_reflection), force_front=r.force_front, force_back=r.force_back,
                         overtopping=r.overtopping)
-        rows.append({"model": "rans", **base, "cells": r.cells, "ranks": rans_ranks, "mesh_level": spec.rans_mesh_level,
+        rows.append({"model": "rans", **base, "cells": r.cells, "cell_size_m": case.dz_band, "ranks": rans_ranks,
+                     "mesh_level": spec.rans_mesh_level,
                      "time_scheme": spec.rans_time_scheme,
                      "cells_per_height": spec.rans_cells_per_height, "status": "ok", "wall_time_s": r.wall_time_s,
                      "run_dir": str(r.run_dir), **chamber_metrics(s, t_inc, eta_inc, spec.period, g.depth, window)})

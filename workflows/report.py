@@ -181,14 +181,14 @@ def plot_convergence(rows: list[dict], path: Path) -> Path:
 
 
 def plot_cost_error(rows: list[dict], path: Path, reference: dict[str, float]) -> Path:
-    """|K - K_ref| against wall time, per model, log-log (the finest run of each model is the reference)."""
+    """|K - K_ref| against wall time, per model, log-log (`reference`: each model's K_ref)."""
     fig, ax = plt.subplots(figsize=(6, 4))
     for model, style in (("sph", "o-"), ("rans", "s--")):
         pts = sorted((r["wall_time_s"], abs(r["K"] - reference[model])) for r in rows
                      if r["model"] == model and abs(r["K"] - reference[model]) > 0)
         if pts:
             ax.loglog(*zip(*pts), style, label=model.upper())
-    ax.set(xlabel="wall time (s)", ylabel="|K - K_finest|")
+    ax.set(xlabel="wall time (s)", ylabel="|K - K_ref|")
     ax.grid(alpha=0.3, which="both")
     ax.legend()
     return _save(fig, path)

@@ -26,12 +26,13 @@ import numpy as np
 
 from . import REPO_ROOT
 from .analysis.owc_matched_eigenfunctions import linear_chamber_response
+from .analysis.richardson import richardson
 from .coupled import write_json
 from .owc_study import ChamberSpec, run_case, spec_with
 from .report import (plot_convergence, plot_cost_error, plot_force_peaks, plot_snapshot, plot_sweep, plot_timeseries,
                      write_report)
 
-__all__ = ["STUDIES", "Study", "run_study", "slurm_script", "study_cases"]
+__all__ = ["STUDIES", "Study", "convergence", "run_study", "slurm_script", "study_cases"]
 
 # Study resolution: H/dp = 10 for the SPH (as the paper's finest), 10 cells per H for the RANS.
 FULL = ChamberSpec(dp=0.2, rans_cells_per_height=10.0, far_field_dp=0.1, analysis_periods=4.0)
@@ -54,7 +55,7 @@ def study_cases(name: str, quick: bool) -> Study:
         cases = tuple(spec_with(base, period=T) for T in periods)
         return Study(name, "Resonance: K(T) and phi(T), H = 2 m", cases, (("sph", "rans"),) * len(cases))
     if name == "resolution":
-        sph = (0.33, 0.25) if quick else (0.33, 0.25, 0.2, 0.15)
+        sph = (0.33, 0.25) if quick else (0.33, 0.25, 0.2, 0.15, 0.125)
         rans = ((5.0, 0), (5.0, 1)) if quick else ((10.0, 0), (10.0, 1))
         cases = tuple(spec_with(base, dp=dp) for dp in sph) + tuple(
             spec_with(base, rans_cells_per_height=c, rans_mesh_level=lvl) for c, lvl in rans)
@@ -167,6 +168,32 @@ def _mpi_world():
     return MPI.COMM_WORLD
 
 
+def convergence(rows: list[dict]) -> dict[str, dict[str, Any]]:
+    """Per model, K against its resolution h, finest first (SPH: dp; RANS: the free-surface band's cell height):
+    the relative change between the two finest, K_finest / K_second - 1 (as the acceptance reads it), and the
+    Richardson limit from the three finest (workflows/analysis/richardson.py)."""
+    out: dict[str, dict[str, Any]] = {}
+    for model, h_key in (("sph", "dp"), ("rans", "cell_size_m")):
+        pts = sorted((r[h_key], r["K"]) for r in rows if r["model"] == model and r.get(h_key))
+        if pts:
+            out[model] = {"h_key": h_key, "h": [h for h, _ in pts], "K": [k for _, k in pts],
+                          "change_finest_two": pts[0][1] / pts[1][1] - 1 if len(pts) > 1 else None,
+                          "richardson": richardson(*zip(*pts))}
+    return out
+
+
+def _convergence_line(model: str, c: dict[str, Any]) -> str:
+    name = {"dp": "dp", "cell_size_m": "free-surface cell"}[c["h_key"]]
+    line = (f"{model.upper()} {name} = {' / '.join(f'{h:.3g}' for h in c['h'])} m: K = "
+            f"{' / '.join(f'{k:.3f}' for k in c['K'])}")
+    if c["change_finest_two"] is not None:
+        line += f"; the two finest differ by {100 * c['change_finest_two']:+.1f} %"
+    ref = c["richardson"]
+    line += (f"; Richardson's limit K(0) = {ref['value']:.3f} (order {ref['order']:.2f})" if ref["method"] == "richardson"
+             else f"; no extrapolation ({ref['method']})" if len(c["h"]) >= 3 else "")
+    return line + "."
+
+
 def report(study: Study, out: Path, rows: list[dict]) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     ok = [r for r in rows if r.get("status") == "ok"]
@@ -183,12 +210,13 @@ def report(study: Study, out: Path, rows: list[dict]) -> Path:
         plots.append(("K, wall force peaks and the SPH's overtopping in the analysis window against H", plot_sweep(
             ok, "H", ["K", "force_front_max_N_per_m", "force_back_max_N_per_m", "overtopping_m3_per_m"], out / "sweep.png",
             "H (m)")))
+    conv = convergence(ok) if study.name == "resolution" else {}
     if study.name == "resolution" and ok:
         plots.append(("K and phi against resolution", plot_convergence(ok, out / "convergence.png")))
-        ref = {m: min((r for r in ok if r["model"] == m), key=lambda r: r.get("dp", 0) or -r.get("cells", 0))["K"]
-               for m in ("sph", "rans") if any(r["model"] == m for r in ok)}
-        if len(ref) == 2:
-            plots.append(("run time against |K - K_finest|", plot_cost_error(ok, out / "cost_error.png", ref)))
+        if len(conv) == 2:
+            plots.append(("run time against |K - K_ref|, K_ref each model's Richardson limit where its three finest "
+                          "converge monotonically, else its finest",
+                          plot_cost_error(ok, out / "cost_error.png", {m: c["richardson"]["value"] for m, c in conv.items()})))
     if study.name == "rough" and ok:
         plots.append(("the distribution of the wall-force peaks: each wave's in the analysis window",
                       plot_force_peaks(ok, out / "force_peaks.png")))
@@ -213,6 +241,8 @@ def report(study: Study, out: Path, rows: list[dict]) -> Path:
                "K = H1(eta_in)/H1(incident at the front-wall face, incident-only far field); phi_deg: lag of eta_in "
                "behind that incident wave; phi_out_in_deg: lag of eta_in behind eta_out (ill-conditioned where "
                "|eta_out| < 0.2 of the incident amplitude)."]
+    if conv:
+        summary.append("K against resolution: " + " ".join(_convergence_line(m, c) for m, c in conv.items()))
     if linear:
         summary.append("Linear, inviscid theory (matched eigenfunctions, workflows/analysis/owc_matched_eigenfunctions.py; "
                        "it loses no energy, so the models' K sits below it by what they lose at the lip): "
