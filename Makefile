@@ -61,8 +61,8 @@ $(BUILD)-plain/bin/sph: sph_solver/CMakeLists.txt $(SPH_SOURCES)
 	@touch $@
 
 # The SPH stability suite (scenes/stress/): stress/results.json and stress/index.html; QUICK=1 for the
-# quick variants, JOBS=N cases at a time, CASE_TIMEOUT=S seconds of wall time per case at most (a case it
-# stops fails, and continues from its checkpoint next time). Fails only when a case expected to be stable is not.
+# quick variants, JOBS=N cases at a time, CASE_TIMEOUT=S seconds of wall time per case in this run at most (a
+# case it stops fails, and continues from its checkpoint next time). Fails only when a case expected to be stable is not.
 stress: setup
 	$(PY) -m workflows stress $(if $(QUICK),--quick) $(if $(JOBS),--jobs $(JOBS)) $(if $(CASE_TIMEOUT),--case-timeout $(CASE_TIMEOUT))
 

@@ -99,14 +99,20 @@ def test_convergence_reads_each_model_against_its_own_resolution():
     # K = 1 + 2 h^1.5 at dp 0.2 / 0.15 / 0.125 m (and a coarser point the limit must not use); two RANS meshes
     sph = [{"model": "sph", "dp": h, "K": 1 + 2 * h ** 1.5} for h in (0.33, 0.2, 0.15, 0.125)]
     rans = [{"model": "rans", "cell_size_m": h, "cells": n, "K": k} for h, n, k in ((0.2, 13142, 0.92), (0.1414, 25840, 1.01))]
-    c = convergence(sph + rans + [{"model": "rans", "K": 5.0}])  # a row without its cell size is left out
+    # a RANS row from before rows carried their cell size has it from its spec (10 cells per H, level 2: 0.1 m);
+    # one with neither is left out
+    old = {"model": "rans", "K": 1.05, "spec": {"height": 2.0, "rans_cells_per_height": 10.0, "rans_mesh_level": 2}}
+    c = convergence(sph + rans + [old, {"model": "rans", "K": 5.0}])
     assert c["sph"]["h"] == [0.125, 0.15, 0.2, 0.33]
     assert c["sph"]["change_finest_two"] == pytest.approx((1 + 2 * 0.125 ** 1.5) / (1 + 2 * 0.15 ** 1.5) - 1)
     assert c["sph"]["richardson"]["method"] == "richardson"
     assert c["sph"]["richardson"]["value"] == pytest.approx(1.0, abs=1e-9)
     assert c["sph"]["richardson"]["order"] == pytest.approx(1.5, abs=1e-6)
-    assert c["rans"]["K"] == [1.01, 0.92] and c["rans"]["change_finest_two"] == pytest.approx(1.01 / 0.92 - 1)
-    assert c["rans"]["richardson"]["method"] == "finest"  # two meshes: nothing to extrapolate
+    assert c["rans"]["h"] == pytest.approx([0.1, 0.1414, 0.2]) and c["rans"]["K"] == [1.05, 1.01, 0.92]
+    assert c["rans"]["change_finest_two"] == pytest.approx(1.05 / 1.01 - 1)
     assert "Richardson's limit K(0) = 1.000 (order 1.50)" in _convergence_line("sph", c["sph"])
-    line = _convergence_line("rans", c["rans"])
+    two = convergence(rans)["rans"]
+    assert two["richardson"]["method"] == "finest"  # two meshes: nothing to extrapolate
+    line = _convergence_line("rans", two)
     assert line.startswith("RANS free-surface cell = 0.141 / 0.2 m: K = 1.010 / 0.920") and "+9.8 %" in line
+    assert "Richardson" not in line and "extrapolation" not in line

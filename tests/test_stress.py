@@ -121,7 +121,12 @@ def test_a_case_past_its_wall_clock_limit_fails_and_continues_next_time(tmp_path
     assert resumed["sim_time_s"] == pytest.approx(8.0)
     explored = stress.run_case(replace(case, name="slow_explored", expect_stable=False), tmp_path, quick=True,
                                timeout_s=1.0)
-    assert explored["verdict"] == "explored: timed out" and explored["failures"] == []
+    assert explored["verdict"] == "explored: timed out" and explored["failures"] == [] and explored["stable"] is None
+    # stopped before its time loop began, the solver dies of the signal: the finished run's summary.json still
+    # in the folder is not this run's
+    with pytest.raises(stress.SphRunError, match=r"killed by signal 15 \(stopped by the wall-clock limit of 0.001 s\)"):
+        stress.run_sph(stress.SCENES / case.scene, tmp_path / "slow", list(case.overrides) + list(case.quick),
+                       threads=1, ranks=1, timeout_s=0.001)
 
 
 def test_a_case_timeout_must_be_positive(tmp_path):

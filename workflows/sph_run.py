@@ -67,8 +67,10 @@ def run_sph(scene: Path, out_dir: Path, overrides: list[str] = (), threads: int 
     """Run one SPH scene, on `ranks` MPI ranks (default: $SPH_RANKS, else 1) of `threads` threads each;
     scene errors raise SphRunError with the solver's message, an unstable run returns its summary
     (status names the cause) so the caller decides. The solver inherits `hold_fds` (a run folder's lock).
-    After `timeout_s` seconds of wall time the solver is stopped as by a Ctrl-C (it checkpoints, so the run
-    can continue with --restart) and the result has timed_out set."""
+    After `timeout_s` seconds of wall time the solver is stopped as by a Ctrl-C: on one rank it ends its step
+    with a checkpoint (the run can continue with --restart) and the result has timed_out set; stopped before
+    its time loop began, or killed (as mpirun may kill its ranks after forwarding the signal), it wrote no
+    summary of this run, which is a SphRunError like any solver killed by a signal."""
     cmd = [str(find_sph()), "run", str(scene), "--out", str(out_dir)]
     for o in overrides:
         cmd += ["--set", o]
@@ -78,6 +80,8 @@ def run_sph(scene: Path, out_dir: Path, overrides: list[str] = (), threads: int 
         cmd.append("--no-progress")
     cmd += list(extra_args)
     cmd = sph_command(cmd, ranks_wanted(ranks), threads)
+    summary_path = out_dir / "summary.json"
+    started_ns = time.time_ns()
     with subprocess.Popen(cmd, stderr=None if progress_wanted() else subprocess.PIPE, text=True,
                           pass_fds=hold_fds) as proc:
         timed_out = False
@@ -89,11 +93,18 @@ def run_sph(scene: Path, out_dir: Path, overrides: list[str] = (), threads: int 
         except KeyboardInterrupt:
             stop_gracefully(proc)
             raise
-    summary_path = out_dir / "summary.json"
-    if proc.returncode in (1, 2, 5, 6) or not summary_path.exists():
-        raise SphRunError((stderr or "").strip() or f"sph exited with {proc.returncode} and wrote no summary")
-    return SphResult(out_dir=out_dir, summary=json.loads(summary_path.read_text()), returncode=proc.returncode,
-                     timed_out=timed_out)
+    stopped = f" (stopped by the wall-clock limit of {timeout_s:g} s)" if timed_out else ""
+    if proc.returncode < 0:  # killed: a summary.json there is an earlier run's (a restarted case keeps it)
+        raise SphRunError(f"sph was killed by signal {-proc.returncode}{stopped} and wrote no summary of this run; "
+                          f"its last checkpoint in {out_dir} (if any) is kept. {(stderr or '').strip()}".strip())
+    # written by this run (file times are coarse: 50 ms of slack, far less than a solver's start-up)
+    fresh = summary_path.is_file() and summary_path.stat().st_mtime_ns >= started_ns - 50_000_000
+    if proc.returncode in (1, 2, 5, 6) or not fresh:
+        raise SphRunError((stderr or "").strip() or f"sph exited with {proc.returncode} and wrote no summary{stopped}")
+    summary = json.loads(summary_path.read_text())
+    # a run that finished, or went unstable, as the limit came is what it is
+    return SphResult(out_dir=out_dir, summary=summary, returncode=proc.returncode,
+                     timed_out=timed_out and proc.returncode == 4 and interrupted(summary))
 
 
 def stop_gracefully(proc: subprocess.Popen, grace_s: float = 10.0) -> str | None:

@@ -161,7 +161,8 @@ def run_case(case: StressCase, out_root: Path, quick: bool, threads: int | None 
     A folder that holds the finished run of the same scene, overrides and solver is reused; one whose run was
     cut short (killed, stopped by --max-steps or by `timeout_s` seconds of wall time) continues from its last
     checkpoint, so that an interrupted suite resumes. A case stopped by the timeout is a failure (a run that
-    crawls, as one whose time step collapses slowly, never ends by itself)."""
+    crawls, as one whose time step collapses slowly, never ends by itself); each run of the suite gives it
+    `timeout_s` more."""
     out = out_root / case.name
     overrides = list(case.overrides) + (list(case.quick) if quick else [])
     row: dict[str, Any] = {"name": case.name, "group": case.group, "scene": f"scenes/stress/{case.scene}",
@@ -201,7 +202,7 @@ def run_case(case: StressCase, out_root: Path, quick: bool, threads: int | None 
     row["failures"] = failures if case.expect_stable else []
     row["verdict"] = ("pass" if not failures else "FAIL") if case.expect_stable else (
         "explored: timed out" if res.timed_out else "explored: stable" if not failures else "explored: unstable")
-    row["stable"] = not failures
+    row["stable"] = None if res.timed_out else not failures  # undecided: it has not reached its end
     return row
 
 
@@ -341,7 +342,7 @@ def run_stress(out: Path = OUT, quick: bool = False, only: list[str] | None = No
                case_timeout_s: float | None = None) -> tuple[list[dict], Path]:
     """Run the suite (or the named cases; or `cases` instead of the suite's), each into runs/<name> (default
     runs/stress[_quick]/ for the suite's own folder, else out/runs), each stopped after `case_timeout_s`
-    seconds of wall time (default: none), and write out/results.json and out/index.html."""
+    seconds of wall time in this run (default: no limit), and write out/results.json and out/index.html."""
     if case_timeout_s is not None and not (math.isfinite(case_timeout_s) and case_timeout_s > 0):
         raise ValueError(f"case timeout {case_timeout_s!r} s is not valid; valid: a number of seconds > 0")
     cases = stress_cases() if cases is None else cases

@@ -24,6 +24,8 @@ from typing import Any
 
 import numpy as np
 
+from foam_cases.owc_chamber import band_cell_height
+
 from . import REPO_ROOT
 from .analysis.owc_matched_eigenfunctions import linear_chamber_response
 from .analysis.richardson import richardson
@@ -174,12 +176,20 @@ def convergence(rows: list[dict]) -> dict[str, dict[str, Any]]:
     Richardson limit from the three finest (workflows/analysis/richardson.py)."""
     out: dict[str, dict[str, Any]] = {}
     for model, h_key in (("sph", "dp"), ("rans", "cell_size_m")):
-        pts = sorted((r[h_key], r["K"]) for r in rows if r["model"] == model and r.get(h_key))
+        pts = sorted((h, r["K"]) for r in rows if r["model"] == model and (h := _resolution(r, h_key)))
         if pts:
             out[model] = {"h_key": h_key, "h": [h for h, _ in pts], "K": [k for _, k in pts],
                           "change_finest_two": pts[0][1] / pts[1][1] - 1 if len(pts) > 1 else None,
                           "richardson": richardson(*zip(*pts))}
     return out
+
+
+def _resolution(row: dict, h_key: str) -> float | None:
+    """The row's resolution; a RANS row kept from before rows carried their cell size has it from its spec."""
+    spec = row.get("spec") or {}
+    if row.get(h_key) or h_key != "cell_size_m" or not spec:
+        return row.get(h_key)
+    return band_cell_height(spec["height"], spec["rans_cells_per_height"], spec["rans_mesh_level"])
 
 
 def _convergence_line(model: str, c: dict[str, Any]) -> str:
@@ -243,6 +253,11 @@ def report(study: Study, out: Path, rows: list[dict]) -> Path:
                "|eta_out| < 0.2 of the incident amplitude)."]
     if conv:
         summary.append("K against resolution: " + " ".join(_convergence_line(m, c) for m, c in conv.items()))
+        planned = sorted({c.dp for c, m in zip(study.cases, study.models) if "sph" in m})
+        missing = [dp for dp in planned if dp not in conv.get("sph", {}).get("h", [])]
+        if missing:
+            summary.append(f"Not measured (no finished row): SPH dp = {', '.join(f'{dp:g}' for dp in missing)} m; the "
+                           "figures above are of the sizes that finished.")
     if linear:
         summary.append("Linear, inviscid theory (matched eigenfunctions, workflows/analysis/owc_matched_eigenfunctions.py; "
                        "it loses no energy, so the models' K sits below it by what they lose at the lip): "

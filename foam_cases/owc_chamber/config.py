@@ -21,6 +21,11 @@ DEFAULT_NUMERICS = Numerics(time_scheme="CrankNicolson", crank_nicolson_psi=0.9,
                             turbulence="laminar", ranks=1)
 
 
+def band_cell_height(height: float, cells_per_height: float, mesh_level: int) -> float:
+    """The cell height in the free-surface band: cells_per_height cells per wave height at level 0."""
+    return height / cells_per_height / LEVEL_RATIO ** mesh_level
+
+
 class ChamberCaseError(ValueError):
     """A chamber-case value is missing, of the wrong type or geometrically impossible."""
 
@@ -111,7 +116,7 @@ class ChamberCase(ChamberShape):
 
     @property
     def dz_band(self) -> float:
-        return self.height / self.cells_per_height / LEVEL_RATIO ** self.mesh_level
+        return band_cell_height(self.height, self.cells_per_height, self.mesh_level)
 
     @property
     def dx_far(self) -> float:
