@@ -111,8 +111,59 @@ def test_convergence_reads_each_model_against_its_own_resolution():
     assert c["rans"]["h"] == pytest.approx([0.1, 0.1414, 0.2]) and c["rans"]["K"] == [1.05, 1.01, 0.92]
     assert c["rans"]["change_finest_two"] == pytest.approx(1.05 / 1.01 - 1)
     assert "Richardson's limit K(0) = 1.000 (order 1.50)" in _convergence_line("sph", c["sph"])
+    assert c["sph"]["K_standard_error"] == [None] * 4 and "scatter" not in _convergence_line("sph", c["sph"])
+    # the measured dp = 0.2 / 0.15 m rows' periods (README, chamber section): -9.4 % against +- 4.2 %
+    measured = [{"model": "sph", "dp": 0.2, "K": 1.3195, "K_per_period": [1.391, 1.281, 1.331, 1.379]},
+                {"model": "sph", "dp": 0.15, "K": 1.1949, "K_per_period": [1.227, 1.184, 1.097, 1.339]}]
+    m = convergence(measured)["sph"]
+    assert m["K_standard_error"] == pytest.approx([0.0503, 0.0251], abs=2e-4)
+    assert "differ by -9.4 % (± 4.2 % from the scatter of their periods' K)" in _convergence_line("sph", m)
     two = convergence(rans)["rans"]
     assert two["richardson"]["method"] == "finest"  # two meshes: nothing to extrapolate
     line = _convergence_line("rans", two)
     assert line.startswith("RANS free-surface cell = 0.141 / 0.2 m: K = 1.010 / 0.920") and "+9.8 %" in line
     assert "Richardson" not in line and "extrapolation" not in line
+
+
+def _acceptance(monkeypatch, tmp_path, skip_period: float | None = None, k_finest: float = 1.10):
+    """validate_owc on stand-in studies (each is hours for real): the resonance rows agree at every period
+    (SPH K 0.05 above the RANS, 5 deg apart), the resolution rows' two finest SPH K are 1.15 and `k_finest`."""
+    from workflows import free_decay, studies, validate
+
+    def run_study(name, out, **kwargs):
+        spec = study_cases(name, quick=False)
+        rows = []
+        for c, models in zip(spec.cases, spec.models):
+            for m in models:
+                if c.period == skip_period and m == "sph":
+                    continue
+                k = 1.0 + (0.05 if m == "sph" else 0.0)
+                if name == "resolution" and m == "sph":
+                    k = {0.15: 1.15, 0.125: k_finest}.get(c.dp, 1.3)
+                rows.append({"model": m, "T": c.period, "H": c.height, "dp": c.dp, "status": "ok", "K": k,
+                             "phi_deg": 120.0 + (5.0 if m == "sph" else 0.0), "phi_out_in_deg": 140.0,
+                             "phi_out_in_well_conditioned": True, "spec": {"height": c.height,
+                             "rans_cells_per_height": c.rans_cells_per_height, "rans_mesh_level": c.rans_mesh_level}})
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "results.json").write_text(json.dumps({"study": name, "cases": rows}))
+
+    monkeypatch.setattr(validate, "REPO_ROOT", tmp_path)
+    monkeypatch.setattr(studies, "run_study", run_study)
+    monkeypatch.setattr(free_decay, "run_and_report", lambda out, quick: {
+        "comparison": {"passed": True, "natural_period_ratio": 1.01}, "cases": []})
+    passed = validate.validate_owc(tmp_path)
+    return passed, json.loads((tmp_path / "owc.json").read_text())
+
+
+def test_the_owc_acceptance_needs_every_period_and_the_finest_sizes_within_5_percent(monkeypatch, tmp_path):
+    passed, result = _acceptance(monkeypatch, tmp_path)
+    assert passed and result["passed"] and len(result["per_period"]) == 9
+    assert result["K_change_finest_two_sph"] == pytest.approx(1 - 1.10 / 1.15)  # 0.125 against 0.15 m
+    assert result["resolution"]["sph"]["h"][:2] == [0.125, 0.15]
+    assert result["resolution"]["rans"]["h"] == pytest.approx([2.0 / 10 / 2 ** 0.5, 0.2])
+    # a period whose SPH did not finish fails the acceptance, it is not skipped
+    passed, result = _acceptance(monkeypatch, tmp_path, skip_period=9.0)
+    assert not passed and next(c for c in result["per_period"] if c["T"] == 9.0)["reason"] == "a model did not finish"
+    # the two finest 8 % apart
+    passed, result = _acceptance(monkeypatch, tmp_path, k_finest=1.058)
+    assert not passed and result["K_change_finest_two_sph"] == pytest.approx(0.08)

@@ -172,16 +172,25 @@ def _mpi_world():
 
 def convergence(rows: list[dict]) -> dict[str, dict[str, Any]]:
     """Per model, K against its resolution h, finest first (SPH: dp; RANS: the free-surface band's cell height):
-    the relative change between the two finest, K_finest / K_second - 1 (as the acceptance reads it), and the
-    Richardson limit from the three finest (workflows/analysis/richardson.py)."""
+    the relative change between the two finest, K_finest / K_second - 1 (as the acceptance reads it), the
+    Richardson limit from the three finest (workflows/analysis/richardson.py), and each K's scatter over the
+    window's periods as the standard error of their mean (None with fewer than two periods): the noise a change
+    between resolutions is read against."""
     out: dict[str, dict[str, Any]] = {}
     for model, h_key in (("sph", "dp"), ("rans", "cell_size_m")):
-        pts = sorted((h, r["K"]) for r in rows if r["model"] == model and (h := _resolution(r, h_key)))
+        pts = sorted((h, r["K"], _standard_error(r.get("K_per_period")))
+                     for r in rows if r["model"] == model and (h := _resolution(r, h_key)))
         if pts:
-            out[model] = {"h_key": h_key, "h": [h for h, _ in pts], "K": [k for _, k in pts],
-                          "change_finest_two": pts[0][1] / pts[1][1] - 1 if len(pts) > 1 else None,
-                          "richardson": richardson(*zip(*pts))}
+            h, k, sem = (list(v) for v in zip(*pts))
+            out[model] = {"h_key": h_key, "h": h, "K": k, "K_standard_error": sem,
+                          "change_finest_two": k[0] / k[1] - 1 if len(k) > 1 else None,
+                          "richardson": richardson(h, k)}
     return out
+
+
+def _standard_error(values: list[float] | None) -> float | None:
+    v = np.asarray(values or [], dtype=float)
+    return float(np.std(v, ddof=1) / np.sqrt(v.size)) if v.size > 1 else None
 
 
 def _resolution(row: dict, h_key: str) -> float | None:
@@ -198,6 +207,11 @@ def _convergence_line(model: str, c: dict[str, Any]) -> str:
             f"{' / '.join(f'{k:.3f}' for k in c['K'])}")
     if c["change_finest_two"] is not None:
         line += f"; the two finest differ by {100 * c['change_finest_two']:+.1f} %"
+        sem = c["K_standard_error"][:2]
+        if all(e is not None for e in sem):
+            # the change's own standard error, the two K independent
+            noise = float(np.hypot(sem[0] / c["K"][1], c["K"][0] * sem[1] / c["K"][1] ** 2))
+            line += f" (± {100 * noise:.1f} % from the scatter of their periods' K)"
     ref = c["richardson"]
     line += (f"; Richardson's limit K(0) = {ref['value']:.3f} (order {ref['order']:.2f})" if ref["method"] == "richardson"
              else f"; no extrapolation ({ref['method']})" if len(c["h"]) >= 3 else "")

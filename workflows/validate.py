@@ -15,6 +15,7 @@ import numpy as np
 
 from . import REPO_ROOT
 from .analysis import piston_m1, wavenumber, wrap_phase_deg
+from .coupled import write_json
 from .sph_run import SphResult, interrupted, resume_run, run_inputs, run_sph
 from .validation import dam_break, still_tank, wave_flume, wave_reflection
 
@@ -59,7 +60,7 @@ def validate_dam_break(out: Path) -> bool:
     passed = run.ok and cmp.mean_relative_error <= 0.10 and cmp.ahead_of_ritter_by <= 0
     result = {"case": "dam_break", "criteria": "mean |error| of x_front/a <= 10 % over 0.5 <= T* <= 3; never ahead of Ritter",
               "passed": passed, "comparison": cmp.__dict__, "summary": run.summary}
-    (out / "dam_break.json").write_text(json.dumps(result, indent=1))
+    write_json(out / "dam_break.json", result)
     with h5py.File(run.out_dir / "gauges.h5") as f:
         t, x = f["surge_front/t"][:], f["surge_front/value"][:]
     ts = t * np.sqrt(2 * 9.81 / 0.5)
@@ -79,8 +80,8 @@ def validate_still_tank(out: Path) -> bool:
     run = run_case(SCENES / "still_tank.toml", RUNS / "still_tank")
     c = still_tank.check(run.out_dir, depth=1.0)
     passed = run.ok and abs(c.pressure_error) <= 0.02 and c.final_max_speed < c.speed_limit and c.mass_error < 1e-12
-    (out / "still_tank.json").write_text(json.dumps({"case": "still_tank", "passed": passed, "check": c.__dict__,
-                                                      "summary": run.summary}, indent=1))
+    write_json(out / "still_tank.json", {"case": "still_tank", "passed": passed, "check": c.__dict__,
+                                         "summary": run.summary})
     with h5py.File(run.out_dir / "gauges.h5") as f:
         t, p, eta = f["p_quarter/t"][:], f["p_quarter/value"][:], f["eta_centre/value"][:]
     fig, ax = plt.subplots(figsize=(6, 3.5))
@@ -99,14 +100,14 @@ def validate_wave_flume(out: Path) -> bool:
     c = wave_flume.analyse(run.out_dir / "gauges.h5", height=2.0, period=7.0, depth=10.0)
     e1, e2 = c.height_error_at(c.wavelength), c.height_error_at(2 * c.wavelength)
     passed = run.ok and abs(e1) <= 0.05 and abs(e2) <= 0.05 and c.loss_over_3L <= 0.05 and c.free_to_bound <= 0.10
-    (out / "wave_flume.json").write_text(json.dumps({
+    write_json(out / "wave_flume.json", {
         "case": "wave_flume", "criteria": "H1 at 1 L and 2 L within ±5 %; loss over 3 L <= 5 %; free/bound 2nd harmonic <= 10 %",
         "passed": passed, "height_error_1L": e1, "height_error_2L": e2, "loss_over_3L": c.loss_over_3L,
         "decay_per_wavelength": c.decay_per_wavelength, "free_to_bound_second_harmonic": c.free_to_bound,
         "free_wave_gauges": c.free_wave_gauges, "end_reflection": c.end_reflection,
         "wavenumber_ratio": c.wavenumber_ratio,
         "gauges": [{"name": g.name, "x": g.x, "height": g.height, "window": g.window} for g in c.gauges],
-        "summary": run.summary}, indent=1))
+        "summary": run.summary})
     fig, ax = plt.subplots(figsize=(6, 3.5))
     ax.plot([g.x / c.wavelength for g in c.gauges], [g.height for g in c.gauges], "o-", label="SPH first harmonic")
     ax.axhline(2.0, color="k", ls=":", label="target")
@@ -129,10 +130,10 @@ def validate_wave_reflection(out: Path) -> bool:
                                 reflector_x=wave_reflection.reflector_x(SCENES / "wave_reflection.toml"))
     passed = (run.ok and c.re_reflection <= 0.10 and abs(c.paddle_mean_over_stroke) <= 0.05
               and abs(c.mean_level_change) <= 0.005 * 10.0 and c.particles_lost == 0)
-    (out / "wave_reflection.json").write_text(json.dumps({
+    write_json(out / "wave_reflection.json", {
         "case": "wave_reflection", "criteria": "re-reflection <= 10 %; paddle mean within ±5 % of stroke; "
         "mean level change <= 0.5 % of depth; no particles lost", "passed": passed, "check": c.__dict__,
-        "summary": run.summary}, indent=1))
+        "summary": run.summary})
     wave_reflection.plot(run.out_dir, c, stroke=stroke, period=7.0, path=out / "wave_reflection.png")
     print(f"wave_reflection: re-reflection {c.re_reflection:.3f} (against the target wave "
           f"{c.re_reflection_vs_target:.3f}), paddle mean {100 * c.paddle_mean_over_stroke:+.1f} % of stroke, "
@@ -148,7 +149,7 @@ def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12
     correction, the second generating m1/kh = 0.73 of the first (1 - m1/kh = 27 % under-generation), within 0.05.
     The judged cases calibrate the paddle's power to the far field's energy flux (`energy_calibration`, a few SPH
     runs each); the proof's two runs follow the signal as read. `periods` and `modes` run a subset; the json keeps its rows of the cases not run (each names its commit)."""
-    from .coupled import run_coupled, write_json
+    from .coupled import run_coupled
     from .validation.coupled_flume import scene_for
     cases = ([(T, mode, True, True) for T in periods for mode in modes]
              + ([(4.0, "flux_piston", True, False), (4.0, "flux_piston", False, False)]
@@ -234,7 +235,7 @@ def validate_owc(out: Path) -> bool:
     well conditioned), K at T = 7 s within 5 % between the two finest SPH resolutions, natural periods of the
     free decay within 3 %."""
     from .free_decay import run_and_report
-    from .studies import linear_reference, run_study, study_cases
+    from .studies import convergence, linear_reference, run_study, study_cases
     studies = REPO_ROOT / "runs" / "studies"
     run_study("resonance", studies / "resonance")
     run_study("resolution", studies / "resolution")
@@ -268,11 +269,12 @@ def validate_owc(out: Path) -> bool:
     conv = abs(sph[finest[0]] / sph[finest[1]] - 1) if all(dp in sph for dp in finest) else None
     passed &= conv is not None and conv <= 0.05
     passed &= decay["comparison"]["passed"]
-    (out / "owc.json").write_text(json.dumps({
+    write_json(out / "owc.json", {
         "case": "owc", "criteria": "|dK| <= max(0.10, 10 %), |dphi| <= 15 deg per T; K(T = 7 s) within 5 % between "
         "the two finest SPH resolutions; free-decay natural periods within 3 %",
         "passed": passed, "per_period": checks, "K_change_finest_two_sph": conv,
-        "free_decay": {**decay["comparison"], "cases": decay["cases"]}}, indent=1))
+        "resolution": convergence([r for r in res if r.get("status") == "ok"]),
+        "free_decay": {**decay["comparison"], "cases": decay["cases"]}})
     print(f"owc: {sum(c['passed'] for c in checks)}/{len(checks)} periods within tolerance, K change between the two "
           f"finest SPH resolutions {conv}, free-decay natural-period ratio "
           f"{decay['comparison']['natural_period_ratio']:.4f} -> {'passed' if passed else 'FAILED'}")
@@ -285,7 +287,7 @@ def validate_free_decay(out: Path) -> bool:
     from .free_decay import run_and_report
     runs = REPO_ROOT / "runs" / "studies" / "free_decay"
     decay = run_and_report(runs, quick=False)
-    (out / "free_decay.json").write_text(json.dumps({"case": "free_decay", **decay}, indent=1))
+    write_json(out / "free_decay.json", {"case": "free_decay", **decay})
     shutil.copyfile(runs / "free_decay.png", out / "free_decay.png")
     c = decay["comparison"]
     print(f"free_decay: SPH / RANS natural period {c['natural_period_ratio']:.4f}, damping ratio "
