@@ -178,8 +178,8 @@ def convergence(rows: list[dict]) -> dict[str, dict[str, Any]]:
     between resolutions is read against."""
     out: dict[str, dict[str, Any]] = {}
     for model, h_key in (("sph", "dp"), ("rans", "cell_size_m")):
-        pts = sorted((h, r["K"], _standard_error(r.get("K_per_period")))
-                     for r in rows if r["model"] == model and (h := _resolution(r, h_key)))
+        pts = sorted(((h, r["K"], _standard_error(r.get("K_per_period")))
+                      for r in rows if r["model"] == model and (h := _resolution(r, h_key))), key=lambda p: p[0])
         if pts:
             h, k, sem = (list(v) for v in zip(*pts))
             out[model] = {"h_key": h_key, "h": h, "K": k, "K_standard_error": sem,
