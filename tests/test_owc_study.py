@@ -125,7 +125,8 @@ def test_convergence_reads_each_model_against_its_own_resolution():
     assert "Richardson" not in line and "extrapolation" not in line
 
 
-def _acceptance(monkeypatch, tmp_path, skip_period: float | None = None, k_finest: float = 1.10):
+def _acceptance(monkeypatch, tmp_path, skip_period: float | None = None, k_finest: float = 1.10,
+                skip_dp: float | None = None):
     """validate_owc on stand-in studies (each is hours for real): the resonance rows agree at every period
     (SPH K 0.05 above the RANS, 5 deg apart), the resolution rows' two finest SPH K are 1.15 and `k_finest`."""
     from workflows import free_decay, studies, validate
@@ -135,7 +136,7 @@ def _acceptance(monkeypatch, tmp_path, skip_period: float | None = None, k_fines
         rows = []
         for c, models in zip(spec.cases, spec.models):
             for m in models:
-                if c.period == skip_period and m == "sph":
+                if m == "sph" and (c.period == skip_period or (name == "resolution" and c.dp == skip_dp)):
                     continue
                 k = 1.0 + (0.05 if m == "sph" else 0.0)
                 if name == "resolution" and m == "sph":
@@ -167,3 +168,6 @@ def test_the_owc_acceptance_needs_every_period_and_the_finest_sizes_within_5_per
     # the two finest 8 % apart
     passed, result = _acceptance(monkeypatch, tmp_path, k_finest=1.058)
     assert not passed and result["K_change_finest_two_sph"] == pytest.approx(0.08)
+    # the finest size not finished: the next two do not stand in for the study's two finest
+    passed, result = _acceptance(monkeypatch, tmp_path, skip_dp=0.125)
+    assert not passed and result["K_change_finest_two_sph"] is None

@@ -34,7 +34,7 @@ from .owc_study import ChamberSpec, run_case, spec_with
 from .report import (plot_convergence, plot_cost_error, plot_force_peaks, plot_snapshot, plot_sweep, plot_timeseries,
                      write_report)
 
-__all__ = ["STUDIES", "Study", "convergence", "run_study", "slurm_script", "study_cases"]
+__all__ = ["STUDIES", "Study", "convergence", "run_study", "slurm_script", "sph_sizes", "study_cases"]
 
 # Study resolution: H/dp = 10 for the SPH (as the paper's finest), 10 cells per H for the RANS.
 FULL = ChamberSpec(dp=0.2, rans_cells_per_height=10.0, far_field_dp=0.1, analysis_periods=4.0)
@@ -170,6 +170,11 @@ def _mpi_world():
     return MPI.COMM_WORLD
 
 
+def sph_sizes(study: Study) -> list[float]:
+    """The particle sizes of the study's SPH cases, finest first."""
+    return sorted({c.dp for c, m in zip(study.cases, study.models) if "sph" in m})
+
+
 def convergence(rows: list[dict]) -> dict[str, dict[str, Any]]:
     """Per model, K against its resolution h, finest first (SPH: dp; RANS: the free-surface band's cell height):
     the relative change between the two finest, K_finest / K_second - 1 (as the acceptance reads it), the
@@ -267,8 +272,7 @@ def report(study: Study, out: Path, rows: list[dict]) -> Path:
                "|eta_out| < 0.2 of the incident amplitude)."]
     if conv:
         summary.append("K against resolution: " + " ".join(_convergence_line(m, c) for m, c in conv.items()))
-        planned = sorted({c.dp for c, m in zip(study.cases, study.models) if "sph" in m})
-        missing = [dp for dp in planned if dp not in conv.get("sph", {}).get("h", [])]
+        missing = [dp for dp in sph_sizes(study) if dp not in conv.get("sph", {}).get("h", [])]
         if missing:
             summary.append(f"Not measured (no finished row): SPH dp = {', '.join(f'{dp:g}' for dp in missing)} m; the "
                            "figures above are of the sizes that finished.")

@@ -235,7 +235,7 @@ def validate_owc(out: Path) -> bool:
     well conditioned), K at T = 7 s within 5 % between the two finest SPH resolutions, natural periods of the
     free decay within 3 %."""
     from .free_decay import run_and_report
-    from .studies import convergence, linear_reference, run_study, study_cases
+    from .studies import convergence, linear_reference, run_study, sph_sizes, study_cases
     studies = REPO_ROOT / "runs" / "studies"
     run_study("resonance", studies / "resonance")
     run_study("resolution", studies / "resolution")
@@ -263,17 +263,18 @@ def validate_owc(out: Path) -> bool:
         if c["T"] in linear:
             c["K_linear_inviscid"], c["phi_deg_linear_inviscid"] = linear[c["T"]]["K"], linear[c["T"]]["phi_deg"]
     res = json.loads((studies / "resolution" / "results.json").read_text())["cases"]
-    resolution = study_cases("resolution", quick=False)
-    finest = sorted({c.dp for c, m in zip(resolution.cases, resolution.models) if "sph" in m})[:2]
-    sph = {r["dp"]: r["K"] for r in res if r["model"] == "sph" and r.get("status") == "ok"}
-    conv = abs(sph[finest[0]] / sph[finest[1]] - 1) if all(dp in sph for dp in finest) else None
+    resolution = convergence([r for r in res if r.get("status") == "ok"])
+    # the study's own two finest sizes, both finished (a row missing fails, the next size does not stand in)
+    sph = resolution.get("sph")
+    finished = sph is not None and sph["h"][:2] == sph_sizes(study_cases("resolution", quick=False))[:2]
+    conv = abs(sph["change_finest_two"]) if finished else None
     passed &= conv is not None and conv <= 0.05
     passed &= decay["comparison"]["passed"]
     write_json(out / "owc.json", {
         "case": "owc", "criteria": "|dK| <= max(0.10, 10 %), |dphi| <= 15 deg per T; K(T = 7 s) within 5 % between "
         "the two finest SPH resolutions; free-decay natural periods within 3 %",
         "passed": passed, "per_period": checks, "K_change_finest_two_sph": conv,
-        "resolution": convergence([r for r in res if r.get("status") == "ok"]),
+        "resolution": resolution,
         "free_decay": {**decay["comparison"], "cases": decay["cases"]}})
     print(f"owc: {sum(c['passed'] for c in checks)}/{len(checks)} periods within tolerance, K change between the two "
           f"finest SPH resolutions {conv}, free-decay natural-period ratio "
