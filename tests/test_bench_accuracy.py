@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import shutil
 import types
+from datetime import datetime, timezone
 from pathlib import Path
 
 import pytest
@@ -170,3 +172,57 @@ def test_a_probe_speaks_for_the_rows_measured_since_its_machine_booted() -> None
             {"measured_at": "2026-12-20T22:30:00+00:00", "probe": {"particle_steps_per_s": 5e6}}]
     ba._attach_probe(rows, probe)
     assert rows[0]["probe"] is probe and "probe" not in rows[1] and rows[2]["probe"]["particle_steps_per_s"] == 5e6
+
+
+def _row(variant: str, dp: float, wall: float, K: float, particle_steps: float) -> dict:
+    return {"model": "sph", "variant": variant, "dp": dp, "wall_time_s": wall, "K": K, "phi_deg": 120.0,
+            "particle_steps": particle_steps}
+
+
+def test_the_coupling_saving_states_its_work_ratio_and_whether_the_window_resolves_it() -> None:
+    rows = [_row("coupled", 0.33, 100.0, 1.30, 6e8), _row("coupled", 0.25, 200.0, 1.18, 1.3e9),
+            _row("coupled", 0.2, 400.0, 1.22, 2.6e9), _row("full_domain", 0.33, 170.0, 1.28, 1.05e9)]
+    data, _ = ba.assemble(ba.QUICK, True, rows, [])
+    same_dp = data["coupling_saving_at_equal_dp"][0]
+    assert same_dp["ratio_full_over_coupled"] == pytest.approx(1.7) and same_dp["particle_steps_ratio"] == pytest.approx(1.75)
+    # not monotone: the reference is the finest (1.22), and the full domain's K error 0.06 sits between the
+    # coupled 0.08 (100 s) and 0.04 (200 s), log-log
+    assert data["references"]["sph_K"]["value"] == 1.22
+    coupled_at = math.exp(math.log(100.0) + (math.log(0.06) - math.log(0.08)) / (math.log(0.04) - math.log(0.08))
+                          * (math.log(200.0) - math.log(100.0)))
+    saving = data["coupling_saving_at_equal_K_error"][0]
+    assert saving["coupled_wall_s_at_equal_error"] == pytest.approx(coupled_at)
+    assert saving["K_error_noise"] is None and saving["resolved"] is None  # no per-period K: noise unknown
+    # per-period K 0.04 either side of the mean (standard error 0.04 / sqrt(3) in each run): twice their
+    # combined 0.033 covers the error of 0.06 ...
+    rows[2]["K_per_period"] = [1.18, 1.26, 1.18, 1.26]
+    rows[3]["K_per_period"] = [1.24, 1.32, 1.24, 1.32]
+    data, _ = ba.assemble(ba.QUICK, True, rows, [])
+    saving = data["coupling_saving_at_equal_K_error"][0]
+    assert saving["K_error_noise"] == pytest.approx(2 * math.sqrt(2) * 0.04 / math.sqrt(3)) and saving["resolved"] is False
+    assert data["rows"][3]["K_standard_error"] == pytest.approx(0.04 / math.sqrt(3))
+    # ... which a steadier full-domain run resolves
+    rows[3]["K_per_period"] = [1.279, 1.281]
+    assert ba.assemble(ba.QUICK, True, rows, [])[0]["coupling_saving_at_equal_K_error"][0]["resolved"] is True
+    # a row kept from before rows had particle-steps: the work ratio is unknown, the wall-time ratio stands
+    del rows[0]["particle_steps"]
+    same_dp = ba.assemble(ba.QUICK, True, rows, [])[0]["coupling_saving_at_equal_dp"][0]
+    assert same_dp["particle_steps_ratio"] is None and same_dp["ratio_full_over_coupled"] == pytest.approx(1.7)
+
+
+def test_an_sph_row_from_a_run_cache_is_dated_when_its_run_finished(tmp_path: Path, monkeypatch) -> None:
+    run_dir = tmp_path / "sph-0123"
+    run_dir.mkdir()
+    (run_dir / "summary.json").write_text(json.dumps({"particles": 7752, "steps": 77513}))
+    finished = 1_798_000_000  # 2026-12-23 ...: before the stage starts
+    os.utime(run_dir / "summary.json", (finished, finished))
+    monkeypatch.setattr(ba, "run_case", lambda spec, out, **kw: [{"model": "sph", "dp": spec.dp, "run_dir": str(run_dir)}])
+    stage = next(s for s in ba.plan_stages(ba.QUICK) if s.group == "coupled")
+    row = ba._run_stage(stage, tmp_path / "runs", 2)
+    assert row["particle_steps"] == 7752 * 77513 and row["variant"] == "coupled"
+    assert row["measured_at"] == datetime.fromtimestamp(finished, timezone.utc).isoformat(timespec="seconds")
+    # a run that finishes during the stage is the stage's own measurement: dated by the bench, as any row
+    os.utime(run_dir / "summary.json")
+    monkeypatch.setattr(ba, "datetime", types.SimpleNamespace(now=lambda tz: datetime.fromtimestamp(finished, tz),
+                                                              fromtimestamp=datetime.fromtimestamp))
+    assert "measured_at" not in ba._run_stage(stage, tmp_path / "runs", 2)

@@ -8,7 +8,9 @@
 - The same SPH accuracy two ways: the coupled near field (the paddle one wavelength in front of the
   wall, driven by the far field) and a full-domain SPH flume with its own piston at the far field's inlet
   (x = 0, two wavelengths in front of the wall). Reported: the wall-time ratio at equal K error, interpolated
-  log-log along the coupled curve at each full-domain point (the saving the coupling buys).
+  log-log along the coupled curve at each full-domain point (the saving the coupling buys; not resolved where
+  that K error is within twice its standard error over the window's periods), and at equal dp, in wall time
+  and in particle-steps (particles x time steps: the work, the same on any machine).
 
 Output: bench/accuracy.json, bench/accuracy.png (log-log error against wall time per model), and a report
 page (bench/accuracy/index.html + report.md). Never fails on timing.
@@ -42,6 +44,7 @@ from .coupled import run_far_field_stage, write_json
 from .owc_study import ChamberSpec, _incident, _sph_series, chamber_metrics, coupled_chamber_scene, run_case, spec_with
 from .report import write_report
 from .sph_run import run_sph
+from .studies import standard_error
 from .toolchain import find_openfoam
 
 __all__ = ["AccuracyPlan", "GROUPS", "Stage", "assemble", "code_digest", "plan_stages", "row_code_digests",
@@ -108,6 +111,16 @@ def _full_domain_row(spec: ChamberSpec, run_dir: Path, threads: int | None) -> d
     return {"model": "sph", "T": spec.period, "H": spec.height, "dp": spec.dp,
             "status": s["status"], "particles": s["particles"], "wall_time_s": s["wall_time_s"],
             "run_dir": str(run_dir), **metrics}
+
+
+def _error_noise(row: dict, reference: dict | None) -> float | None:
+    """Twice the standard error of K - K_ref from the scatter of the per-period K of the row and of the finest
+    coupled run (the row's alone where that run has none): a K error below it is the analysis window's noise,
+    and a saving at that error is not resolved. None where the row has no per-period K."""
+    own = standard_error(row.get("K_per_period"))
+    if own is None:
+        return None
+    return 2.0 * math.hypot(own, standard_error((reference or {}).get("K_per_period")) or 0.0)
 
 
 def _errors(rows: list[dict], key: str, x: str, to_h) -> dict[str, Any]:
@@ -237,12 +250,22 @@ def _attach_probe(rows: list[dict], probe: dict[str, Any]) -> None:
 
 
 def _run_stage(stage: Stage, runs: Path, threads: int | None) -> dict[str, Any]:
+    """The stage's row; an SPH row also has its particle-steps and, where its run came from a run cache (its
+    summary older than the stage), `measured_at`: when that run finished, the time its wall time is of."""
+    started = datetime.now(timezone.utc)
     if stage.group == "full_domain":
         row = _full_domain_row(stage.spec, runs / stage.name, threads)
     else:
         row = run_case(stage.spec, runs / stage.name, progress=False, threads=threads,
                        models=("rans",) if stage.group == "rans" else ("sph",))[0]
     row["variant"] = stage.spec.rans_time_scheme if stage.group == "rans" else stage.group
+    if row["model"] == "sph":
+        summary = Path(row["run_dir"]) / "summary.json"
+        s = json.loads(summary.read_text())
+        row["particle_steps"] = s["particles"] * s["steps"]
+        finished = datetime.fromtimestamp(summary.stat().st_mtime, timezone.utc)
+        if finished < started:
+            row["measured_at"] = finished.isoformat(timespec="seconds")
     return row
 
 
@@ -258,7 +281,8 @@ def _previous_rows(path: Path, plan: AccuracyPlan) -> dict[str, dict]:
 
 
 _KEEP = ("model", "variant", "stage", "dp", "particles", "cells", "cell_size_m", "mesh_level", "time_scheme",
-         "wall_time_s", "K", "K_error", "phi_deg", "phi_deg_error", "K_zero_crossing", "H_incident_far_field",
+         "wall_time_s", "particle_steps", "K", "K_per_period", "K_standard_error", "K_error", "phi_deg",
+         "phi_deg_error", "K_zero_crossing", "H_incident_far_field",
          "H_incident_separated", "incident_height_error", "status", "stage_key", "threads", "measured_at", "commit",
          "machine", "probe", "run_dir")
 
@@ -283,8 +307,17 @@ def assemble(plan: AccuracyPlan, quick: bool, rows: list[dict], missing: list[st
         r["incident_height_error"] = (h_sep / h_ff - 1) if h_sep and h_ff else None
     saving = time_ratio_at_equal_error([(r["wall_time_s"], r["K_error"]) for r in coupled],
                                        [(r["wall_time_s"], r["K_error"]) for r in full]) if coupled else []
+    for r in rows:
+        r["K_standard_error"] = standard_error(r.get("K_per_period"))
+    reference_row = min(coupled, key=lambda r: r["dp"]) if coupled else None
+    for s, f in zip(saving, full):
+        s["K_error_noise"] = _error_noise(f, reference_row)
+        s["resolved"] = None if s["K_error_noise"] is None else s["K_error"] > s["K_error_noise"]
     same_dp = [{"dp": f["dp"], "full_domain_wall_s": f["wall_time_s"], "coupled_wall_s": c["wall_time_s"],
-                "ratio_full_over_coupled": f["wall_time_s"] / c["wall_time_s"], "K_full": f["K"], "K_coupled": c["K"]}
+                "ratio_full_over_coupled": f["wall_time_s"] / c["wall_time_s"],
+                "particle_steps_ratio": (f["particle_steps"] / c["particle_steps"]
+                                         if f.get("particle_steps") and c.get("particle_steps") else None),
+                "K_full": f["K"], "K_coupled": c["K"]}
                for f in full for c in coupled if c["dp"] == f["dp"]]
     groups = {"SPH coupled": coupled, "SPH full domain": full, **{f"RANS {s}": g for s, g in rans.items()}}
     groups = {label: g for label, g in groups.items() if g}
@@ -294,9 +327,18 @@ def assemble(plan: AccuracyPlan, quick: bool, rows: list[dict], missing: list[st
             "rows": [{k: r[k] for k in _KEEP if k in r} for g in groups.values() for r in g],
             "note": "wall_time_s: each run's own solver time (SPH: the near-field stage only; the far field it reads "
                     "is shared with the RANS runs' incident wave and not counted), on the machine and at the commit "
-                    "its row names; a row is reused from an earlier accuracy.json while its stage_key (spec, "
+                    "its row names (measured_at: when the solver finished); particle_steps: particles x time steps of "
+                    "an SPH run, the work a wall time is for, which compares across machines; a row is reused from an earlier accuracy.json while its stage_key (spec, "
                     "threads, OpenFOAM version, the code that ran and analysed it) is unchanged"}
     return data, groups
+
+
+def _saving_text(s: dict[str, Any]) -> str:
+    text = f"{s['ratio_full_over_coupled']:.2f}" if s["ratio_full_over_coupled"] else "outside the coupled range"
+    if s["resolved"] is False:
+        text += (f" (not resolved: the full domain's K error {s['K_error']:.3f} is within the window's noise, "
+                 f"{s['K_error_noise']:.3f})")
+    return text
 
 
 def run_bench_accuracy(out: Path = OUT, quick: bool = False, threads: int | None = None,
@@ -328,9 +370,11 @@ def run_bench_accuracy(out: Path = OUT, quick: bool = False, threads: int | None
         elif stage.group in only:
             print(f"bench accuracy: stage {i + 1}/{len(stages)} {stage.name}", flush=True)
             row = _run_stage(stage, runs, threads)
-            rows.append({**row, "stage": stage.name, "stage_key": key, "threads": threads,
-                         "measured_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-                         "commit": _commit(), "machine": _machine(), "probe": probe})
+            # a run from a cache has its own time, and the probe only where it ran since the machine booted
+            ran_now = {} if "measured_at" in row else {"probe": probe}
+            rows.append({"measured_at": datetime.now(timezone.utc).isoformat(timespec="seconds"), **row,
+                         "stage": stage.name, "stage_key": key, "threads": threads, "commit": _commit(),
+                         "machine": _machine(), **ran_now})
         else:
             missing.append(stage.name)
             continue
@@ -347,9 +391,10 @@ def run_bench_accuracy(out: Path = OUT, quick: bool = False, threads: int | None
     summary = [f"Chamber T = {plan.base.period:g} s, H = {plan.base.height:g} m; errors against each model's "
                "reference (Richardson where the three finest converge monotonically, else the finest).",
                "SPH full domain: its own piston at the far field's inlet; wall-time ratio at equal K error: " +
-               (", ".join(f"{s['ratio_full_over_coupled']:.2f}" if s["ratio_full_over_coupled"] else "outside the coupled range"
-                          for s in saving) or "not measured") + "; at equal dp: " +
-               (", ".join(f"dp {s['dp']:g}: {s['ratio_full_over_coupled']:.2f}" for s in same_dp) or "not measured")]
+               (", ".join(_saving_text(s) for s in saving) or "not measured") + "; at equal dp: " +
+               (", ".join(f"dp {s['dp']:g}: {s['ratio_full_over_coupled']:.2f}" +
+                          (f" ({s['particle_steps_ratio']:.2f} in particle-steps)" if s["particle_steps_ratio"] else "")
+                          for s in same_dp) or "not measured")]
     if missing:
         summary.append("Not yet measured (the plan is incomplete): " + ", ".join(missing))
     write_report(out / "accuracy", "Run time against error", summary, data["rows"],

@@ -34,7 +34,7 @@ from .owc_study import ChamberSpec, run_case, spec_with
 from .report import (plot_convergence, plot_cost_error, plot_force_peaks, plot_snapshot, plot_sweep, plot_timeseries,
                      write_report)
 
-__all__ = ["STUDIES", "Study", "convergence", "run_study", "slurm_script", "sph_sizes", "study_cases"]
+__all__ = ["STUDIES", "Study", "convergence", "run_study", "slurm_script", "sph_sizes", "standard_error", "study_cases"]
 
 # Study resolution: H/dp = 10 for the SPH (as the paper's finest), 10 cells per H for the RANS.
 FULL = ChamberSpec(dp=0.2, rans_cells_per_height=10.0, far_field_dp=0.1, analysis_periods=4.0)
@@ -183,7 +183,7 @@ def convergence(rows: list[dict]) -> dict[str, dict[str, Any]]:
     between resolutions is read against."""
     out: dict[str, dict[str, Any]] = {}
     for model, h_key in (("sph", "dp"), ("rans", "cell_size_m")):
-        pts = sorted(((h, r["K"], _standard_error(r.get("K_per_period")))
+        pts = sorted(((h, r["K"], standard_error(r.get("K_per_period")))
                       for r in rows if r["model"] == model and (h := _resolution(r, h_key))), key=lambda p: p[0])
         if pts:
             h, k, sem = (list(v) for v in zip(*pts))
@@ -193,7 +193,8 @@ def convergence(rows: list[dict]) -> dict[str, dict[str, Any]]:
     return out
 
 
-def _standard_error(values: list[float] | None) -> float | None:
+def standard_error(values: list[float] | None) -> float | None:
+    """The standard error of the mean of a K's per-period values (None with fewer than two)."""
     v = np.asarray(values or [], dtype=float)
     return float(np.std(v, ddof=1) / np.sqrt(v.size)) if v.size > 1 else None
 
