@@ -53,7 +53,7 @@ bench-mpi: setup $(BUILD)-plain/bin/sph
 # time schemes): bench/accuracy.json, bench/accuracy.png, bench/accuracy/index.html; QUICK=1 for coarse sizes;
 # ONLY=rans (or coupled, full_domain, comma-separated) runs part of the plan, the rest reused from accuracy.json.
 bench-accuracy: setup
-	$(PY) -m workflows bench accuracy $(if $(QUICK),--quick) $(if $(ONLY),--only $(ONLY))
+	$(PY) -m workflows bench accuracy $(if $(QUICK),--quick) $(if $(ONLY),--only $(ONLY)) $(if $(THREADS),--threads $(THREADS))
 
 $(BUILD)-plain/bin/sph: sph_solver/CMakeLists.txt $(SPH_SOURCES)
 	cmake -S sph_solver -B $(BUILD)-plain -G Ninja $(CMAKE_FLAGS) -DSPH_WITH_MPI=OFF -DSPH_WITH_TESTS=OFF

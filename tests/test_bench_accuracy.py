@@ -133,10 +133,27 @@ def test_a_stopped_bench_resumes_from_its_accuracy_json(tmp_path: Path, monkeypa
         if r["model"] == "rans":
             assert r["measured_at"] == old[r["stage_key"]]["measured_at"] and r["K"] == old[r["stage_key"]]["K"]
     assert second["coupling_saving_at_equal_dp"] and (tmp_path / "accuracy" / "index.html").is_file()
-    # another thread count is another measurement: everything runs again
+    # another thread count is another measurement, which would replace every row: refused before any work,
+    # and a run without --threads keys its rows by the threads it gets
     ran.clear()
+    with pytest.raises(ValueError, match=r"holds rows measured on 2 thread\(s\), and this run would use 1 .*--threads 2"):
+        ba.run_bench_accuracy(tmp_path, quick=True, threads=1, runs=tmp_path / "runs", only=("rans",))
+    assert ran == [] and json.loads((tmp_path / "accuracy.json").read_text()) == second
+    monkeypatch.setenv("OMP_NUM_THREADS", "2")
+    ba.run_bench_accuracy(tmp_path, quick=True, threads=None, runs=tmp_path / "runs")
+    assert ran == [] and json.loads((tmp_path / "accuracy.json").read_text())["complete"]
+    # moved away, the file no longer holds the plan: a 1-thread bench measures everything afresh
+    (tmp_path / "accuracy.json").rename(tmp_path / "accuracy.2-threads.json")
     ba.run_bench_accuracy(tmp_path, quick=True, threads=1, runs=tmp_path / "runs", only=("rans",))
     assert ran == [n for n in names if n.startswith("rans")]
+
+
+def test_a_bench_without_threads_gets_the_solver_default(monkeypatch) -> None:
+    assert ba.effective_threads(3) == 3
+    monkeypatch.setenv("OMP_NUM_THREADS", "4,2")
+    assert ba.effective_threads(None) == 4
+    monkeypatch.delenv("OMP_NUM_THREADS")
+    assert ba.effective_threads(None) == len(os.sched_getaffinity(0))
 
 
 def test_a_bench_stopped_part_way_keeps_the_rows_it_had(tmp_path: Path, monkeypatch) -> None:

@@ -47,8 +47,8 @@ from .sph_run import run_sph
 from .studies import standard_error
 from .toolchain import find_openfoam
 
-__all__ = ["AccuracyPlan", "GROUPS", "Stage", "assemble", "code_digest", "plan_stages", "row_code_digests",
-           "run_bench_accuracy", "stage_key", "time_ratio_at_equal_error"]
+__all__ = ["AccuracyPlan", "GROUPS", "Stage", "assemble", "code_digest", "effective_threads", "plan_stages",
+           "row_code_digests", "run_bench_accuracy", "stage_key", "time_ratio_at_equal_error"]
 
 OUT = REPO_ROOT / "bench"
 RUNS = REPO_ROOT / "runs" / "bench_accuracy"
@@ -249,6 +249,15 @@ def _attach_probe(rows: list[dict], probe: dict[str, Any]) -> None:
             r["probe"] = probe
 
 
+def effective_threads(threads: int | None) -> int:
+    """The OpenMP threads an SPH run gets: as asked, else OMP_NUM_THREADS's first figure, else every core this
+    process may use (the solver's default), so that a bench run without --threads keys its rows as one with it."""
+    if threads:
+        return threads
+    first = os.environ.get("OMP_NUM_THREADS", "").split(",")[0].strip()
+    return int(first) if first.isdigit() and int(first) > 0 else len(os.sched_getaffinity(0))
+
+
 def _run_stage(stage: Stage, runs: Path, threads: int | None) -> dict[str, Any]:
     """The stage's row; an SPH row also has its particle-steps and, where its run came from a run cache (its
     summary older than the stage), `measured_at`: when that run finished, the time its wall time is of."""
@@ -351,9 +360,17 @@ def run_bench_accuracy(out: Path = OUT, quick: bool = False, threads: int | None
         raise ValueError(f"bench accuracy --only: {', '.join(bad)} is not a stage group; valid: {', '.join(GROUPS)}")
     plan = QUICK if quick else FULL
     runs = runs or (RUNS.with_name(RUNS.name + "_quick") if quick else RUNS)
+    threads = effective_threads(threads)
+    ledger = _previous_rows(out / "accuracy.json", plan)
+    other = sorted({r.get("threads") for r in ledger.values()} - {threads}, key=str)
+    if other:
+        raise ValueError(f"bench accuracy: {out / 'accuracy.json'} holds rows measured on {' and '.join(map(str, other))} "
+                         f"thread(s), and this run would use {threads} (--threads, else OMP_NUM_THREADS, else every core). "
+                         f"A row's thread count is part of its key, so every stage would run again and those rows would "
+                         f"be replaced: pass --threads {other[0]} to go on with them, or move the file away to start "
+                         f"afresh on {threads}")
     foam_version = find_openfoam().version
     code = row_code_digests()
-    ledger = _previous_rows(out / "accuracy.json", plan)
     rows: list[dict] = []
     missing: list[str] = []
     stages = plan_stages(plan)
