@@ -114,13 +114,13 @@ def _full_domain_row(spec: ChamberSpec, run_dir: Path, threads: int | None) -> d
 
 
 def _error_noise(row: dict, reference: dict | None) -> float | None:
-    """Twice the standard error of K - K_ref from the scatter of the per-period K of the row and of the finest
-    coupled run (the row's alone where that run has none): a K error below it is the analysis window's noise,
-    and a saving at that error is not resolved. None where the row has no per-period K."""
-    own = standard_error(row.get("K_per_period"))
+    """Twice the standard error of K - K_ref from the K_standard_error of the row and of the finest coupled run
+    (the row's alone where that run has none): a K error below it is the analysis window's noise, and a saving
+    at that error is not resolved. None where the row has no per-period K."""
+    own = row["K_standard_error"]
     if own is None:
         return None
-    return 2.0 * math.hypot(own, standard_error((reference or {}).get("K_per_period")) or 0.0)
+    return 2.0 * math.hypot(own, (reference or {}).get("K_standard_error") or 0.0)
 
 
 def _errors(rows: list[dict], key: str, x: str, to_h) -> dict[str, Any]:
@@ -336,9 +336,10 @@ def assemble(plan: AccuracyPlan, quick: bool, rows: list[dict], missing: list[st
             "rows": [{k: r[k] for k in _KEEP if k in r} for g in groups.values() for r in g],
             "note": "wall_time_s: each run's own solver time (SPH: the near-field stage only; the far field it reads "
                     "is shared with the RANS runs' incident wave and not counted), on the machine and at the commit "
-                    "its row names (measured_at: when the solver finished); particle_steps: particles x time steps of "
-                    "an SPH run, the work a wall time is for, which compares across machines; a row is reused from an earlier accuracy.json while its stage_key (spec, "
-                    "threads, OpenFOAM version, the code that ran and analysed it) is unchanged"}
+                    "its row names (measured_at: when the solver finished); particle_steps: particles x time steps "
+                    "of an SPH run, the work a wall time is for, which compares across machines; a row is reused "
+                    "from an earlier accuracy.json while its stage_key (spec, threads, OpenFOAM version, the code "
+                    "that ran and analysed it) is unchanged"}
     return data, groups
 
 
