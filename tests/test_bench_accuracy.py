@@ -142,6 +142,13 @@ def test_a_stopped_bench_resumes_from_its_accuracy_json(tmp_path: Path, monkeypa
     monkeypatch.setenv("OMP_NUM_THREADS", "2")
     ba.run_bench_accuracy(tmp_path, quick=True, threads=None, runs=tmp_path / "runs")
     assert ran == [] and json.loads((tmp_path / "accuracy.json").read_text())["complete"]
+    # a row that never recorded its thread count: no count to offer, only moving the file away
+    kept = json.loads((tmp_path / "accuracy.json").read_text())
+    del kept["rows"][0]["threads"]
+    (tmp_path / "accuracy.json").write_text(json.dumps(kept))
+    with pytest.raises(ValueError, match=r"measured on an unrecorded number of thread\(s\).*replaced: move the file away"):
+        ba.run_bench_accuracy(tmp_path, quick=True, threads=2, runs=tmp_path / "runs")
+    assert ran == []
     # moved away, the file no longer holds the plan: a 1-thread bench measures everything afresh
     (tmp_path / "accuracy.json").rename(tmp_path / "accuracy.2-threads.json")
     ba.run_bench_accuracy(tmp_path, quick=True, threads=1, runs=tmp_path / "runs", only=("rans",))
@@ -218,9 +225,20 @@ def test_the_coupling_saving_states_its_work_ratio_and_whether_the_window_resolv
     saving = data["coupling_saving_at_equal_K_error"][0]
     assert saving["K_error_noise"] == pytest.approx(2 * math.sqrt(2) * 0.04 / math.sqrt(3)) and saving["resolved"] is False
     assert data["rows"][3]["K_standard_error"] == pytest.approx(0.04 / math.sqrt(3))
-    # ... which a steadier full-domain run resolves
+    # at equal dp (0.33 m) the coupled run has no per-period K: whether the two reach the same accuracy is unknown
+    same_dp = data["coupling_saving_at_equal_dp"][0]
+    assert same_dp["K_difference"] == pytest.approx(-0.02) and same_dp["same_accuracy"] is None
+    # with it, the difference of -0.02 is within twice the combined standard error (0.065): equal dp is equal accuracy
+    rows[0]["K_per_period"] = [1.26, 1.34, 1.26, 1.34]
+    same_dp = ba.assemble(ba.QUICK, True, rows, [])[0]["coupling_saving_at_equal_dp"][0]
+    assert same_dp["K_difference_noise"] == pytest.approx(2 * math.sqrt(2) * 0.04 / math.sqrt(3))
+    assert same_dp["same_accuracy"] is True
+    # a steadier full-domain run resolves its saving at equal error, and the two no longer agree at equal dp
     rows[3]["K_per_period"] = [1.279, 1.281]
-    assert ba.assemble(ba.QUICK, True, rows, [])[0]["coupling_saving_at_equal_K_error"][0]["resolved"] is True
+    data, _ = ba.assemble(ba.QUICK, True, rows, [])
+    assert data["coupling_saving_at_equal_K_error"][0]["resolved"] is True
+    rows[0]["K_per_period"] = [1.299, 1.301]
+    assert ba.assemble(ba.QUICK, True, rows, [])[0]["coupling_saving_at_equal_dp"][0]["same_accuracy"] is False
     # a row kept from before rows had particle-steps: the work ratio is unknown, the wall-time ratio stands
     del rows[0]["particle_steps"]
     same_dp = ba.assemble(ba.QUICK, True, rows, [])[0]["coupling_saving_at_equal_dp"][0]

@@ -10,7 +10,9 @@
   (x = 0, two wavelengths in front of the wall). Reported: the wall-time ratio at equal K error, interpolated
   log-log along the coupled curve at each full-domain point (the saving the coupling buys; not resolved where
   that K error is within twice its standard error over the window's periods), and at equal dp, in wall time
-  and in particle-steps (particles x time steps: the work, the same on any machine).
+  and in particle-steps (particles x time steps: the work, the same on any machine), with whether the two K
+  agree there within twice their combined standard error: where they do, equal dp is equal accuracy, and the
+  equal-dp ratio is the saving at equal accuracy that the interpolated one cannot resolve.
 
 Output: bench/accuracy.json, bench/accuracy.png (log-log error against wall time per model), and a report
 page (bench/accuracy/index.html + report.md). Never fails on timing.
@@ -121,6 +123,14 @@ def _error_noise(row: dict, reference: dict | None) -> float | None:
     if own is None:
         return None
     return 2.0 * math.hypot(own, (reference or {}).get("K_standard_error") or 0.0)
+
+
+def _difference_noise(a: dict, b: dict) -> float | None:
+    """Twice the combined standard error of K_a - K_b (None where either row has no per-period K): two runs whose K
+    differ by less reach the same accuracy as far as their windows can tell."""
+    if a["K_standard_error"] is None or b["K_standard_error"] is None:
+        return None
+    return 2.0 * math.hypot(a["K_standard_error"], b["K_standard_error"])
 
 
 def _errors(rows: list[dict], key: str, x: str, to_h) -> dict[str, Any]:
@@ -326,8 +336,11 @@ def assemble(plan: AccuracyPlan, quick: bool, rows: list[dict], missing: list[st
                 "ratio_full_over_coupled": f["wall_time_s"] / c["wall_time_s"],
                 "particle_steps_ratio": (f["particle_steps"] / c["particle_steps"]
                                          if f.get("particle_steps") and c.get("particle_steps") else None),
-                "K_full": f["K"], "K_coupled": c["K"]}
+                "K_full": f["K"], "K_coupled": c["K"], "K_difference": f["K"] - c["K"],
+                "K_difference_noise": _difference_noise(f, c)}
                for f in full for c in coupled if c["dp"] == f["dp"]]
+    for s in same_dp:
+        s["same_accuracy"] = None if s["K_difference_noise"] is None else abs(s["K_difference"]) <= s["K_difference_noise"]
     groups = {"SPH coupled": coupled, "SPH full domain": full, **{f"RANS {s}": g for s, g in rans.items()}}
     groups = {label: g for label, g in groups.items() if g}
     data = {"case": {"T": plan.base.period, "H": plan.base.height}, "quick": quick, "plan": asdict(plan),
@@ -351,6 +364,16 @@ def _saving_text(s: dict[str, Any]) -> str:
     return text
 
 
+def _same_dp_text(s: dict[str, Any]) -> str:
+    text = f"dp {s['dp']:g}: {s['ratio_full_over_coupled']:.2f}"
+    if s["particle_steps_ratio"]:
+        text += f" ({s['particle_steps_ratio']:.2f} in particle-steps)"
+    if s["same_accuracy"] is not None:
+        text += (f", K {s['K_difference']:+.3f} against the coupled run's, "
+                 f"{'within' if s['same_accuracy'] else 'outside'} the window's noise {s['K_difference_noise']:.3f}")
+    return text
+
+
 def run_bench_accuracy(out: Path = OUT, quick: bool = False, threads: int | None = None,
                        runs: Path | None = None, only: Sequence[str] = GROUPS) -> Path:
     """Run the plan's stages of the groups in `only` (each from its cache, or from the rows of an earlier
@@ -363,13 +386,15 @@ def run_bench_accuracy(out: Path = OUT, quick: bool = False, threads: int | None
     runs = runs or (RUNS.with_name(RUNS.name + "_quick") if quick else RUNS)
     threads = effective_threads(threads)
     ledger = _previous_rows(out / "accuracy.json", plan)
-    other = sorted({r.get("threads") for r in ledger.values()} - {threads}, key=str)
+    other = {r.get("threads") for r in ledger.values()} - {threads}
     if other:
-        raise ValueError(f"bench accuracy: {out / 'accuracy.json'} holds rows measured on {' and '.join(map(str, other))} "
-                         f"thread(s), and this run would use {threads} (--threads, else OMP_NUM_THREADS, else every core). "
-                         f"A row's thread count is part of its key, so every stage would run again and those rows would "
-                         f"be replaced: pass --threads {other[0]} to go on with them, or move the file away to start "
-                         f"afresh on {threads}")
+        counts = sorted(n for n in other if n is not None)
+        named = " and ".join([str(n) for n in counts] + (["an unrecorded number of"] if None in other else []))
+        advice = f"pass --threads {counts[0]} to go on with them, or " if counts else ""
+        raise ValueError(f"bench accuracy: {out / 'accuracy.json'} holds rows measured on {named} thread(s), and "
+                         f"this run would use {threads} (--threads, else OMP_NUM_THREADS, else every core). A row's "
+                         f"thread count is part of its key, so every stage would run again and those rows would be "
+                         f"replaced: {advice}move the file away to start afresh on {threads}")
     foam_version = find_openfoam().version
     code = row_code_digests()
     rows: list[dict] = []
@@ -410,9 +435,12 @@ def run_bench_accuracy(out: Path = OUT, quick: bool = False, threads: int | None
                "reference (Richardson where the three finest converge monotonically, else the finest).",
                "SPH full domain: its own piston at the far field's inlet; wall-time ratio at equal K error: " +
                (", ".join(_saving_text(s) for s in saving) or "not measured") + "; at equal dp: " +
-               (", ".join(f"dp {s['dp']:g}: {s['ratio_full_over_coupled']:.2f}" +
-                          (f" ({s['particle_steps_ratio']:.2f} in particle-steps)" if s["particle_steps_ratio"] else "")
-                          for s in same_dp) or "not measured")]
+               ("; ".join(_same_dp_text(s) for s in same_dp) or "not measured")]
+    agreeing = [s for s in same_dp if s["same_accuracy"]]
+    if agreeing:
+        summary.append("Where the two ways' K agree within the window's noise at the same dp, they reach the same "
+                       "accuracy there, and the equal-dp ratio is the saving at equal accuracy: "
+                       + ", ".join(f"dp {s['dp']:g}: {s['ratio_full_over_coupled']:.2f}" for s in agreeing) + ".")
     if missing:
         summary.append("Not yet measured (the plan is incomplete): " + ", ".join(missing))
     write_report(out / "accuracy", "Run time against error", summary, data["rows"],
