@@ -245,6 +245,25 @@ def test_the_coupling_saving_states_its_work_ratio_and_whether_the_window_resolv
     assert same_dp["particle_steps_ratio"] is None and same_dp["ratio_full_over_coupled"] == pytest.approx(1.7)
 
 
+def test_each_k_error_carries_the_noise_of_its_window_and_its_reference() -> None:
+    spread = [-0.04, 0.04, -0.04, 0.04]  # standard error 0.04 / sqrt(3) in every run
+    rows = [_row("coupled", dp, 100.0 / dp, 1.2 - 0.8 * dp ** 2, 1e9) for dp in (0.33, 0.25, 0.2, 0.15)]
+    for r in rows:
+        r["K_per_period"] = [r["K"] + d for d in spread]
+    se = 0.04 / math.sqrt(3)
+    # a converging series extrapolates: the reference is no run, and each error's noise is its own window's
+    data, _ = ba.assemble(ba.QUICK, True, rows, [])
+    assert data["references"]["sph_K"]["method"] == "richardson"
+    assert [r["K_error_noise"] for r in data["rows"]] == pytest.approx([2 * se] * 4)
+    # not monotone: the finest run is the reference; its own error is zero by construction and has no noise,
+    # the others' combine both windows
+    rows[-1]["K"] = 1.25
+    rows[-1]["K_per_period"] = [1.25 + d for d in spread]
+    data, _ = ba.assemble(ba.QUICK, True, rows, [])
+    assert data["rows"][-1]["K_error"] == 0 and data["rows"][-1]["K_error_noise"] is None
+    assert [r["K_error_noise"] for r in data["rows"][:-1]] == pytest.approx([2 * math.sqrt(2) * se] * 3)
+
+
 def test_an_sph_row_from_a_run_cache_is_dated_when_its_run_finished(tmp_path: Path, monkeypatch) -> None:
     run_dir = tmp_path / "sph-0123"
     run_dir.mkdir()

@@ -115,14 +115,20 @@ def _full_domain_row(spec: ChamberSpec, run_dir: Path, threads: int | None) -> d
             "run_dir": str(run_dir), **metrics}
 
 
-def _error_noise(row: dict, reference: dict | None) -> float | None:
-    """Twice the standard error of K - K_ref from the K_standard_error of the row and of the finest coupled run
-    (the row's alone where that run has none): a K error below it is the analysis window's noise, and a saving
-    at that error is not resolved. None where the row has no per-period K."""
-    own = row["K_standard_error"]
-    if own is None:
-        return None
-    return 2.0 * math.hypot(own, (reference or {}).get("K_standard_error") or 0.0)
+def _reference_run(rows: list[dict], reference: dict, x: str) -> dict | None:
+    """The run a model's reference is (its finest), or None where the reference is an extrapolation."""
+    return None if reference["method"] == "richardson" else min(rows, key=lambda r: r[x])
+
+
+def _attach_error_noise(rows: list[dict], reference_run: dict | None) -> None:
+    """K_error_noise of each row: twice the standard error of K - K_ref from the K_standard_error of the row and
+    of the reference run (the row's alone where the reference is an extrapolation or its run has none). A K error
+    below it is the analysis window's noise, and a saving at that error is not resolved. None where the row has
+    no per-period K, and for the reference run itself, whose error is zero by construction."""
+    ref_se = (reference_run or {}).get("K_standard_error") or 0.0
+    for r in rows:
+        own = r["K_standard_error"]
+        r["K_error_noise"] = None if own is None or r is reference_run else 2.0 * math.hypot(own, ref_se)
 
 
 def _difference_noise(a: dict, b: dict) -> float | None:
@@ -141,15 +147,22 @@ def _errors(rows: list[dict], key: str, x: str, to_h) -> dict[str, Any]:
 
 
 def plot_accuracy(groups: dict[str, list[dict]], path: Path) -> Path:
+    """Error against wall time, log-log, per model; a reference run (error zero by construction) is left out, and
+    each K error has beside it, hollow and dotted, the window's noise it would have to exceed to be resolved."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-    for (label, rows), style in zip(groups.items(), ("o-", "^-", "s--", "d--")):
-        pts = sorted((r["wall_time_s"], r["K_error"], r["phi_deg_error"]) for r in rows)
-        w = [p[0] for p in pts]
-        for ax, i in ((axes[0], 1), (axes[1], 2)):
-            e = [max(p[i], 1e-6) for p in pts]
-            ax.loglog(w, e, style, label=label)
+    for (label, rows), style, colour in zip(groups.items(), ("o-", "^-", "s--", "d--"), ("C0", "C1", "C2", "C3")):
+        rows = sorted((r for r in rows if r["K_error"] > 0 or r["phi_deg_error"] > 0), key=lambda r: r["wall_time_s"])
+        for ax, key in ((axes[0], "K_error"), (axes[1], "phi_deg_error")):
+            drawn = [r for r in rows if r[key] > 0]
+            ax.loglog([r["wall_time_s"] for r in drawn], [r[key] for r in drawn], style, color=colour, label=label)
+        noisy = [r for r in rows if r.get("K_error_noise")]
+        if noisy:
+            axes[0].loglog([r["wall_time_s"] for r in noisy], [r["K_error_noise"] for r in noisy], style[0] + ":",
+                           color=colour, mfc="none", alpha=0.6, label=f"{label}: window noise (2 SE)")
     axes[0].set(xlabel="wall time (s)", ylabel="|K − K_ref|")
     axes[1].set(xlabel="wall time (s)", ylabel="|φ − φ_ref| (deg)")
+    fig.suptitle("each model's finest run is its reference where it does not extrapolate, and is not drawn",
+                 fontsize=9)
     for ax in axes:
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
@@ -300,7 +313,7 @@ def _previous_rows(path: Path, plan: AccuracyPlan) -> dict[str, dict]:
 
 
 _KEEP = ("model", "variant", "stage", "dp", "particles", "cells", "cell_size_m", "mesh_level", "time_scheme",
-         "wall_time_s", "particle_steps", "K", "K_per_period", "K_standard_error", "K_error", "phi_deg",
+         "wall_time_s", "particle_steps", "K", "K_per_period", "K_standard_error", "K_error", "K_error_noise", "phi_deg",
          "phi_deg_error", "K_zero_crossing", "H_incident_far_field",
          "H_incident_separated", "incident_height_error", "status", "stage_key", "threads", "measured_at", "commit",
          "machine", "probe", "run_dir")
@@ -328,9 +341,12 @@ def assemble(plan: AccuracyPlan, quick: bool, rows: list[dict], missing: list[st
                                        [(r["wall_time_s"], r["K_error"]) for r in full]) if coupled else []
     for r in rows:
         r["K_standard_error"] = standard_error(r.get("K_per_period"))
-    reference_row = min(coupled, key=lambda r: r["dp"]) if coupled else None
+    if coupled:
+        _attach_error_noise(coupled + full, _reference_run(coupled, references["sph_K"], "dp"))
+    for scheme, group in rans.items():
+        _attach_error_noise(group, _reference_run(group, references[f"rans_{scheme}_K"], "cell_size_m"))
     for s, f in zip(saving, full):
-        s["K_error_noise"] = _error_noise(f, reference_row)
+        s["K_error_noise"] = f["K_error_noise"]
         s["resolved"] = None if s["K_error_noise"] is None else s["K_error"] > s["K_error_noise"]
     same_dp = [{"dp": f["dp"], "full_domain_wall_s": f["wall_time_s"], "coupled_wall_s": c["wall_time_s"],
                 "ratio_full_over_coupled": f["wall_time_s"] / c["wall_time_s"],
