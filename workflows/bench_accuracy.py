@@ -125,10 +125,9 @@ def _attach_error_noise(rows: list[dict], reference_run: dict | None) -> None:
     of the reference run (the row's alone where the reference is an extrapolation or its run has none). A K error
     below it is the analysis window's noise, and a saving at that error is not resolved. None where the row has
     no per-period K, and for the reference run itself, whose error is zero by construction."""
-    ref_se = (reference_run or {}).get("K_standard_error") or 0.0
+    reference = {"K_standard_error": (reference_run or {}).get("K_standard_error") or 0.0}
     for r in rows:
-        own = r["K_standard_error"]
-        r["K_error_noise"] = None if own is None or r is reference_run else 2.0 * math.hypot(own, ref_se)
+        r["K_error_noise"] = None if r is reference_run else _difference_noise(r, reference)
 
 
 def _difference_noise(a: dict, b: dict) -> float | None:
@@ -313,9 +312,8 @@ def _previous_rows(path: Path, plan: AccuracyPlan) -> dict[str, dict]:
 
 
 _KEEP = ("model", "variant", "stage", "dp", "particles", "cells", "cell_size_m", "mesh_level", "time_scheme",
-         "wall_time_s", "particle_steps", "K", "K_per_period", "K_standard_error", "K_error", "K_error_noise", "phi_deg",
-         "phi_deg_error", "K_zero_crossing", "H_incident_far_field",
-         "H_incident_separated", "incident_height_error", "status", "stage_key", "threads", "measured_at", "commit",
+         "wall_time_s", "particle_steps", "K", "K_per_period", "K_standard_error", "K_error", "K_error_noise",
+         "phi_deg", "phi_deg_error", "K_zero_crossing", "H_incident_far_field", "H_incident_separated", "incident_height_error", "status", "stage_key", "threads", "measured_at", "commit",
          "machine", "probe", "run_dir")
 
 
@@ -356,7 +354,8 @@ def assemble(plan: AccuracyPlan, quick: bool, rows: list[dict], missing: list[st
                 "K_difference_noise": _difference_noise(f, c)}
                for f in full for c in coupled if c["dp"] == f["dp"]]
     for s in same_dp:
-        s["same_accuracy"] = None if s["K_difference_noise"] is None else abs(s["K_difference"]) <= s["K_difference_noise"]
+        noise = s["K_difference_noise"]
+        s["same_accuracy"] = None if noise is None else abs(s["K_difference"]) <= noise
     groups = {"SPH coupled": coupled, "SPH full domain": full, **{f"RANS {s}": g for s, g in rans.items()}}
     groups = {label: g for label, g in groups.items() if g}
     data = {"case": {"T": plan.base.period, "H": plan.base.height}, "quick": quick, "plan": asdict(plan),
