@@ -150,7 +150,7 @@ def plot_accuracy(groups: dict[str, list[dict]], path: Path) -> Path:
     each K error has beside it, hollow and dotted, the window's noise it would have to exceed to be resolved."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     for (label, rows), style, colour in zip(groups.items(), ("o-", "^-", "s--", "d--"), ("C0", "C1", "C2", "C3")):
-        rows = sorted((r for r in rows if r["K_error"] > 0 or r["phi_deg_error"] > 0), key=lambda r: r["wall_time_s"])
+        rows = sorted(rows, key=lambda r: r["wall_time_s"])
         for ax, key in ((axes[0], "K_error"), (axes[1], "phi_deg_error")):
             drawn = [r for r in rows if r[key] > 0]
             ax.loglog([r["wall_time_s"] for r in drawn], [r[key] for r in drawn], style, color=colour, label=label)
@@ -313,8 +313,9 @@ def _previous_rows(path: Path, plan: AccuracyPlan) -> dict[str, dict]:
 
 _KEEP = ("model", "variant", "stage", "dp", "particles", "cells", "cell_size_m", "mesh_level", "time_scheme",
          "wall_time_s", "particle_steps", "K", "K_per_period", "K_standard_error", "K_error", "K_error_noise",
-         "phi_deg", "phi_deg_error", "K_zero_crossing", "H_incident_far_field", "H_incident_separated", "incident_height_error", "status", "stage_key", "threads", "measured_at", "commit",
-         "machine", "probe", "run_dir")
+         "phi_deg", "phi_deg_error", "K_zero_crossing", "H_incident_far_field", "H_incident_separated",
+         "incident_height_error", "status", "stage_key", "threads", "measured_at", "commit", "machine", "probe",
+         "run_dir")
 
 
 def assemble(plan: AccuracyPlan, quick: bool, rows: list[dict], missing: list[str]) -> tuple[dict, dict[str, list[dict]]]:
