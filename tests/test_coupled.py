@@ -185,3 +185,29 @@ def test_validation_subset_keeps_the_other_cases_rows(tmp_path, monkeypatch):
     assert [(r["T"], r["mode"]) for r in rows] == [(4.0, "profile"), (12.0, "flux_piston")]
     assert rows[0] == earlier
     assert rows[1]["amplitude_ratio"] == [0.99, 0.99] and rows[1]["passed"] and rows[1]["commit"]
+
+
+def test_validation_without_energy_calibration_runs_at_gain_one(tmp_path, monkeypatch):
+    """energy_calibration=False hands run_coupled a scene that does not calibrate, and its row says so."""
+    import workflows.coupled
+    from workflows.validate import validate_coupled_flume
+    calibrated = []
+
+    def fake_run(scene, out_dir, progress):
+        calibrated.append(scene["wall"][1]["motion"]["energy_calibration"])
+        out_dir.mkdir(parents=True, exist_ok=True)
+        gauges = [{"name": n, "amplitude_ratio": 1.0, "phase_diff_deg": 1.0} for n in ("eta_0.5L", "eta_1L")]
+        path = out_dir / "results.json"
+        calibration = ({"signal_gain": 1.02, "power_over_target": 0.99, "gains": [1.0, 1.02], "converged": True}
+                       if calibrated[-1] else None)
+        path.write_text(json.dumps({"gauges": gauges, "paddle_mean_over_stroke": 0.01, "mean_level_change_over_depth": 0.001,
+                                    "sph_summary": {"wall_time_s": 1.0}, "energy_calibration": calibration}))
+        return path
+
+    monkeypatch.setattr(workflows.coupled, "run_coupled", fake_run)
+    monkeypatch.setattr("workflows.validate.RUNS", tmp_path / "runs")
+    assert validate_coupled_flume(tmp_path, periods=(12.0,), modes=("profile",), energy_calibration=False)
+    validate_coupled_flume(tmp_path, periods=(7.0,), modes=("profile",))
+    assert calibrated == [False, True]
+    rows = json.loads((tmp_path / "coupled_flume.json").read_text())["cases"]
+    assert [(r["T"], r["energy_calibrated"]) for r in rows] == [(7.0, True), (12.0, False)]

@@ -143,12 +143,14 @@ def validate_wave_reflection(out: Path) -> bool:
 
 
 def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12.0),
-                           modes: tuple[str, ...] = ("flux_piston", "profile")) -> bool:
+                           modes: tuple[str, ...] = ("flux_piston", "profile"), energy_calibration: bool = True) -> bool:
     """Both coupling modes at T = 4, 7, 12 s (H/dp = 10), and the transfer correction's proof: flux_piston at
     T = 4 s open loop (no absorption, whose feedback would make up part of the deficit) with and without the
     correction, the second generating m1/kh = 0.73 of the first (1 - m1/kh = 27 % under-generation), within 0.05.
     The judged cases calibrate the paddle's power to the far field's energy flux (`energy_calibration`, a few SPH
-    runs each); the proof's two runs follow the signal as read. `periods` and `modes` run a subset; the json keeps its rows of the cases not run (each names its commit)."""
+    runs each; `energy_calibration = False` runs each once at gain 1, and its rows say so); the proof's two runs follow
+    the signal as read. `periods` and `modes` run a subset; the json keeps its rows of the cases not run (each names
+    its commit)."""
     from .coupled import run_coupled
     from .validation.coupled_flume import scene_for
     cases = ([(T, mode, True, True) for T in periods for mode in modes]
@@ -156,7 +158,7 @@ def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12
                 if 4.0 in periods and "flux_piston" in modes else []))
     rows, commit = [], git_commit()
     for T, mode, transfer, absorption in cases:
-        scene = scene_for(T, mode, transfer, absorption=absorption)
+        scene = scene_for(T, mode, transfer, absorption=absorption, energy_calibration=energy_calibration)
         name = scene["scene"]["name"]
         try:
             r = json.loads(run_coupled(scene, RUNS / name, progress=True).read_text())
@@ -177,6 +179,7 @@ def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12
             row.update(signal_gain=cal["signal_gain"], paddle_power_over_flux=cal["power_over_target"],
                        calibration_runs=len(cal["gains"]), calibration_converged=cal["converged"])
         if absorption:
+            row["energy_calibrated"] = "signal_gain" in row
             row["passed"] = (all(abs(a - 1) <= 0.05 for a in amp) and all(abs(p) <= 10 for p in phase)
                              and abs(r["paddle_mean_over_stroke"]) <= 0.05 and r["mean_level_change_over_depth"] <= 0.005)
         elif not transfer:
@@ -209,8 +212,8 @@ def validate_coupled_flume(out: Path, periods: tuple[float, ...] = (4.0, 7.0, 12
     write_json(target, {
         "case": "coupled_flume", "criteria": "SPH first harmonic at 0.5 L and 1 L within 5 % of the far field's, phase "
         "within 10 deg; paddle mean within 5 % of the stroke; mean level change <= 0.5 % of depth; open loop at T = 4 s: "
-        "the amplitude without the transfer correction over the amplitude with it = m1/kh +- 0.05; the judged cases "
-        "energy-calibrated (rows with signal_gain)", "passed": passed, "cases": rows})
+        "the amplitude without the transfer correction over the amplitude with it = m1/kh +- 0.05; a judged row with "
+        "signal_gain ran energy-calibrated, one without at signal gain 1", "passed": passed, "cases": rows})
     done = [r for r in rows if "amplitude_ratio" in r]
     fig, ax = plt.subplots(figsize=(6, 3.5))
     for mode, marker in (("flux_piston", "o"), ("profile", "s")):

@@ -13,10 +13,13 @@ BASE_PERIOD = 7.0
 
 
 def scene_for(period: float, mode: str = "flux_piston", transfer_correction: bool = True,
-              dp: float | None = None, settled_periods: float = 4.0, absorption: bool = True) -> dict:
+              dp: float | None = None, settled_periods: float = 4.0, absorption: bool = True,
+              energy_calibration: bool = True) -> dict:
     """absorption = False: the paddle follows the far field open loop (no active absorption), so that the
     generation of the paddle signal alone is measured (the absorption's feedback makes up part of any
-    generation error: at T = 4 s it turned a 27 % smaller paddle signal into a 10 % smaller wave)."""
+    generation error: at T = 4 s it turned a 27 % smaller paddle signal into a 10 % smaller wave).
+    energy_calibration = False: a judged case runs once at signal gain 1 (a calibration is a few runs, each
+    hours long at T = 12 s here)."""
     base = scene_file.load(SCENE)
     depth = float(base["far_field"]["wave"]["depth"])
     L0, L, cg = wavelength(BASE_PERIOD, depth), wavelength(period, depth), group_velocity(period, depth)
@@ -40,7 +43,7 @@ def scene_for(period: float, mode: str = "flux_piston", transfer_correction: boo
     # The judged cases calibrate the paddle's power to the far field's energy flux; the transfer correction's
     # proof (open loop, with and without kh/m1) measures the signal as read.
     motion.update(coupling_mode=mode, transfer_correction=transfer_correction,
-                  energy_calibration=transfer_correction and absorption)
+                  energy_calibration=energy_calibration and transfer_correction and absorption)
     if mode != "profile":
         motion.pop("profile_linear_band", None)  # the layered paddle's key; a flux piston refuses it
     if not absorption:
