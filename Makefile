@@ -60,11 +60,13 @@ $(BUILD)-plain/bin/sph: sph_solver/CMakeLists.txt $(SPH_SOURCES)
 	cmake --build $(BUILD)-plain --parallel
 	@touch $@
 
-# The SPH stability suite (scenes/stress/): stress/results.json and stress/index.html; QUICK=1 for the
-# quick variants, JOBS=N cases at a time, CASE_TIMEOUT=S seconds of wall time per case in this run at most (a
+# The SPH stability suite (scenes/stress/): stress/results.json (the full suite's record: finished cases of the
+# same key are not run again) and stress/index.html; QUICK=1 for the quick variants (stress/quick/), CASES="NAME ..."
+# for some cases, JOBS=N cases at a time, CASE_TIMEOUT=S seconds of wall time per case in this run at most (a
 # case it stops fails, and continues from its checkpoint next time). Fails only when a case expected to be stable is not.
 stress: setup
-	$(PY) -m workflows stress $(if $(QUICK),--quick) $(if $(JOBS),--jobs $(JOBS)) $(if $(CASE_TIMEOUT),--case-timeout $(CASE_TIMEOUT))
+	$(PY) -m workflows stress $(if $(QUICK),--quick) $(foreach c,$(CASES),--case $(c)) $(if $(JOBS),--jobs $(JOBS)) \
+		$(if $(CASE_TIMEOUT),--case-timeout $(CASE_TIMEOUT))
 
 # Full-resolution validation cases (not in CI): validation/<case>.json and a plot per case.
 validate: setup

@@ -52,7 +52,7 @@ def test_time_ratio_at_equal_error_interpolates_log_log() -> None:
 
 
 def _copy_row_code(root: Path) -> None:
-    for top in ba._ROW_CODE + ba._SPH_CODE:
+    for top in ba._ROW_CODE + ba.SPH_SOURCES:
         src = REPO_ROOT / top
         if src.is_file():
             (root / top).parent.mkdir(parents=True, exist_ok=True)

@@ -133,3 +133,37 @@ def test_a_case_timeout_must_be_positive(tmp_path):
     for bad in (0.0, -5.0, float("nan")):
         with pytest.raises(ValueError, match="case timeout .* valid: a number of seconds > 0"):
             stress.run_stress(tmp_path, quick=True, cases=[], case_timeout_s=bad)
+
+
+def test_the_record_keeps_finished_cases_and_is_written_as_each_case_ends(tmp_path, monkeypatch):
+    """A case whose row in results.json has its key and reached its end is not run again (its verdict judged
+    with the limits of now); another key, or a run cut short, runs; the file holds each case as it finishes."""
+    base = next(c for c in stress.stress_cases() if c.name == "still_water")
+    first = replace(base, name="first", quick=("time.end=2",), limits=stress.Limits())
+    second = replace(base, name="second", quick=("time.end=2",), limits=stress.Limits())
+    real = stress.run_case
+
+    def second_breaks(case, *args, **kwargs):
+        if case.name == "second":
+            raise RuntimeError("stopped")
+        return real(case, *args, **kwargs)
+
+    monkeypatch.setattr(stress, "run_case", second_breaks)
+    with pytest.raises(RuntimeError, match="stopped"):
+        stress.run_stress(tmp_path, quick=True, jobs=1, cases=[first, second])
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert [r["name"] for r in data["cases"]] == ["first"] and data["cases"][0]["completed"]
+    ran = []
+    monkeypatch.setattr(stress, "run_case", lambda case, *a, **k: ran.append(case.name) or real(case, *a, **k))
+    strict = replace(first, limits=stress.Limits(max_final_kinetic=0.0))  # the same key, a limit it cannot meet
+    rows, _ = stress.run_stress(tmp_path, quick=True, jobs=1, cases=[strict, second])
+    assert ran == ["second"]
+    assert rows[0]["from_record"] and rows[0]["verdict"] == "FAIL" and "final kinetic energy" in rows[0]["failures"][0]
+    assert rows[0]["key"] == stress.case_key(first, True, stress.code_digest(stress.SPH_SOURCES))
+    # another key (an override changed) runs again; asking for one case keeps the other's row in the file
+    rows, _ = stress.run_stress(tmp_path, quick=True, jobs=1, only=["first"],
+                                cases=[replace(first, quick=("time.end=1",)), second])
+    assert ran == ["second", "first"] and rows[0]["sim_time_s"] == pytest.approx(1.0)
+    assert [r["name"] for r in json.loads((tmp_path / "results.json").read_text())["cases"]] == ["first", "second"]
+    # the full suite's record is not the quick one's
+    assert stress._record(tmp_path / "results.json", quick=False) == {}

@@ -24,7 +24,6 @@ import json
 import math
 import os
 import platform
-import subprocess
 from dataclasses import asdict, dataclass
 from datetime import datetime, timedelta, timezone
 from pathlib import Path
@@ -43,13 +42,14 @@ from .analysis.richardson import richardson
 from .bench_sph import SCENE as BENCH_SPH_SCENE
 from .chamber import standalone_scene
 from .coupled import run_far_field_stage, write_json
+from .provenance import SPH_SOURCES, code_digest, git_commit
 from .owc_study import ChamberSpec, _incident, _sph_series, chamber_metrics, coupled_chamber_scene, run_case, spec_with
 from .report import write_report
 from .sph_run import run_sph
 from .studies import standard_error
 from .toolchain import find_openfoam
 
-__all__ = ["AccuracyPlan", "GROUPS", "Stage", "assemble", "code_digest", "effective_threads", "plan_stages",
+__all__ = ["AccuracyPlan", "GROUPS", "Stage", "assemble", "effective_threads", "plan_stages",
            "row_code_digests", "run_bench_accuracy", "stage_key", "time_ratio_at_equal_error"]
 
 OUT = REPO_ROOT / "bench"
@@ -176,7 +176,6 @@ GROUPS = ("coupled", "full_domain", "rans")
 # another session or on another machine like this one, is reused only while none of it has changed.
 _ROW_CODE = ("coupling", "foam_cases", "workflows/analysis", "workflows/chamber.py", "workflows/coupled.py",
              "workflows/far_field.py", "workflows/far_field_scene.py", "workflows/owc_rans.py", "workflows/owc_study.py")
-_SPH_CODE = ("sph_solver", "workflows/sph_run.py")  # what runs the solver: the SPH rows' alone
 
 
 @dataclass(frozen=True)
@@ -197,25 +196,10 @@ def plan_stages(plan: AccuracyPlan) -> list[Stage]:
     return stages
 
 
-def code_digest(paths: Sequence[str], root: Path = REPO_ROOT) -> str:
-    """Digest of every source file under `paths` (tests and caches left out)."""
-    h = hashlib.sha256()
-    for top in paths:
-        base = root / top
-        files = [base] if base.is_file() else sorted(f for f in base.rglob("*") if f.is_file())
-        for f in files:
-            rel = f.relative_to(root)
-            if {"tests", "__pycache__"} & set(rel.parts) or f.suffix == ".pyc":
-                continue
-            h.update(str(rel).encode())
-            h.update(f.read_bytes())
-    return h.hexdigest()
-
-
 def row_code_digests(root: Path = REPO_ROOT) -> tuple[str, str]:
     """(the workflow and case code, the SPH solver's sources), read once when a bench starts: edits made while
     it runs do not change the keys of the rows it measures with the code it loaded."""
-    return code_digest(_ROW_CODE, root), code_digest(_SPH_CODE, root)
+    return code_digest(_ROW_CODE, root), code_digest(SPH_SOURCES, root)
 
 
 def stage_key(stage: Stage, threads: int | None, openfoam_version: str, code: tuple[str, str]) -> str:
@@ -234,15 +218,6 @@ def _machine() -> dict[str, Any]:
     lines = info.read_text().splitlines() if info.is_file() else []
     cpu = next((line.split(":", 1)[1].strip() for line in lines if line.startswith("model name")), platform.processor())
     return {"cpu": cpu, "cores": os.cpu_count()}
-
-
-def _commit() -> str | None:
-    try:
-        out = subprocess.run(["git", "-C", str(REPO_ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
-                             text=True, timeout=10)
-    except OSError:
-        return None
-    return out.stdout.strip() or None
 
 
 def _boot_time() -> datetime | None:
@@ -432,7 +407,7 @@ def run_bench_accuracy(out: Path = OUT, quick: bool = False, threads: int | None
             # a run from a cache has its own time, and the probe only where it ran since the machine booted
             ran_now = {} if "measured_at" in row else {"probe": probe}
             rows.append({"measured_at": datetime.now(timezone.utc).isoformat(timespec="seconds"), **row,
-                         "stage": stage.name, "stage_key": key, "threads": threads, "commit": _commit(),
+                         "stage": stage.name, "stage_key": key, "threads": threads, "commit": git_commit(),
                          "machine": _machine(), **ran_now})
         else:
             missing.append(stage.name)

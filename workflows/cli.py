@@ -113,12 +113,13 @@ def cmd_free_decay(args: argparse.Namespace) -> int:
 
 
 def cmd_stress(args: argparse.Namespace) -> int:
-    from .stress import OUT, run_stress
-    rows, page = run_stress(args.out or OUT, quick=args.quick, only=args.case, jobs=args.jobs, threads=args.threads,
+    from .stress import run_stress
+    rows, page = run_stress(args.out, quick=args.quick, only=args.case, jobs=args.jobs, threads=args.threads,
                             case_timeout_s=args.case_timeout)
     for r in rows:
         extra = "; ".join(r.get("failures") or []) or (r["status"] if not r.get("completed") else "")
-        extra += " (finished run reused)" if r.get("reused") else " (continued from its checkpoint)" if r.get("restarted") else ""
+        extra += (f" (from the record, commit {r.get('commit')})" if r.get("from_record") else " (finished run reused)"
+                  if r.get("reused") else " (continued from its checkpoint)" if r.get("restarted") else "")
         print(f"  {r['verdict']:20s} {r['name']:20s} {_fmt_stress(r)} {extra}")
     failed = [r["name"] for r in rows if r["verdict"] == "FAIL"]
     print(f"stress: {len(rows)} cases, {len(failed)} expected-stable failed{': ' + ', '.join(failed) if failed else ''}; "
@@ -183,7 +184,7 @@ def parser() -> argparse.ArgumentParser:
     st = sub.add_parser("stress", help="the SPH stability suite (make stress); an interrupted suite resumes")
     st.add_argument("--quick", action="store_true", help="the quick variants (seconds to a minute each)")
     st.add_argument("--case", action="append", default=None, metavar="NAME", help="run only this case (repeatable)")
-    st.add_argument("--out", type=Path, default=None, help="default: stress/")
+    st.add_argument("--out", type=Path, default=None, help="default: stress/ (stress/quick/ with --quick)")
     st.add_argument("--jobs", type=int, default=None, help="cases at a time (default: cores / threads)")
     st.add_argument("--threads", type=int, default=1, help="OpenMP threads per case")
     st.add_argument("--case-timeout", type=float, default=None, metavar="SECONDS",

@@ -3,7 +3,13 @@ run reports whether it completed, the worst density deviation, the largest speed
 particles lost and where, the energy change where it is defined (closed, unforced scenes), the time-step
 range and the wall time, from the run's summary.json and diagnostics.h5. A case expected to be stable that
 is not is a failure of the suite (exit code 3); exploratory cases (a CFL above the documented limit) only
-report. Results go to stress/results.json and stress/index.html with plots of the tracked quantities.
+report. Results go to stress/results.json and stress/index.html with plots of the tracked quantities (the
+quick variants' to stress/quick/).
+
+stress/results.json is also the full suite's record, kept in the repository: a case whose row there has the same
+key (scene file, overrides, the solver's sources) and reached its end, stable or not, is not run again, and the
+file is rewritten as each case finishes. So the suite (hours on a small machine) can be spread over sessions and
+machines, and a stopped suite keeps what it finished.
 
 `python -m workflows.stress` regenerates the generated scene (the chamber at T = 9 s) from workflows.chamber.
 """
@@ -13,7 +19,9 @@ import argparse
 import html
 import json
 import math
+import hashlib
 import os
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass, field
@@ -32,12 +40,14 @@ from . import REPO_ROOT, scene_file
 from .analysis.dispersion import wavelength, wavenumber
 from .chamber import chamber_geometry, standalone_scene
 from .coupled import write_json
+from .provenance import SPH_SOURCES, code_digest, git_commit
 from .sph_run import SphRunError, resume_run, run_inputs, run_sph
 
-__all__ = ["StressCase", "stress_cases", "run_case", "run_stress", "write_chamber_scene"]
+__all__ = ["StressCase", "case_key", "stress_cases", "run_case", "run_stress", "write_chamber_scene"]
 
 SCENES = REPO_ROOT / "scenes" / "stress"
 OUT = REPO_ROOT / "stress"
+QUICK_OUT = OUT / "quick"  # beside the full suite's record, never over it
 CHAMBER_SCENE = SCENES / "chamber_rough_T9.toml"
 ROUGH_PERIOD = 9.0
 FLUME_DEPTH, FLUME_PERIOD = 10.0, 7.0
@@ -155,6 +165,19 @@ def _verdict(case: StressCase, row: dict) -> list[str]:
     return why
 
 
+def _overrides(case: StressCase, quick: bool) -> list[str]:
+    return list(case.overrides) + (list(case.quick) if quick else [])
+
+
+def case_key(case: StressCase, quick: bool, sources: str) -> str:
+    """What a case's row depends on: its scene file, the overrides it runs with and `sources`, the digest of the
+    solver's sources (not the thread count, which changes only its wall time)."""
+    h = hashlib.sha256((SCENES / case.scene).read_bytes())
+    h.update(json.dumps(_overrides(case, quick)).encode())
+    h.update(sources.encode())
+    return h.hexdigest()[:20]
+
+
 def run_case(case: StressCase, out_root: Path, quick: bool, threads: int | None = 1,
              timeout_s: float | None = None) -> dict[str, Any]:
     """Run one case into out_root/<name>; a rejected scene or an unstable run is a row, never an exception.
@@ -164,7 +187,7 @@ def run_case(case: StressCase, out_root: Path, quick: bool, threads: int | None 
     crawls, as one whose time step collapses slowly, never ends by itself); each run of the suite gives it
     `timeout_s` more."""
     out = out_root / case.name
-    overrides = list(case.overrides) + (list(case.quick) if quick else [])
+    overrides = _overrides(case, quick)
     row: dict[str, Any] = {"name": case.name, "group": case.group, "scene": f"scenes/stress/{case.scene}",
                            "overrides": overrides, "expect_stable": case.expect_stable, "note": case.note,
                            "run_dir": str(out)}
@@ -198,12 +221,30 @@ def run_case(case: StressCase, out_root: Path, quick: bool, threads: int | None 
         row.update(status=f"timed out: the wall-clock limit of {timeout_s:g} s per case stopped it at t = "
                           f"{s['sim_time_s']:.4g} s; it continues from its checkpoint on the next run of the suite",
                    completed=False, timed_out=True)
+    return _judged(case, row)
+
+
+def _judged(case: StressCase, row: dict[str, Any]) -> dict[str, Any]:
+    """The row's verdict under the case's expectation and limits of now."""
+    timed_out = bool(row.get("timed_out"))
     failures = _verdict(case, row)
     row["failures"] = failures if case.expect_stable else []
     row["verdict"] = ("pass" if not failures else "FAIL") if case.expect_stable else (
-        "explored: timed out" if res.timed_out else "explored: stable" if not failures else "explored: unstable")
-    row["stable"] = None if res.timed_out else not failures  # undecided: it has not reached its end
+        "explored: timed out" if timed_out else "explored: stable" if not failures else "explored: unstable")
+    row["stable"] = None if timed_out else not failures  # undecided: it has not reached its end
     return row
+
+
+def _reached_its_end(row: dict[str, Any]) -> bool:
+    """Finished or gone unstable: a measurement. Not a rejected scene (cheap to redo), nor a run cut short."""
+    status = str(row.get("status", ""))
+    return status == "ok" or status.startswith("unstable")
+
+
+def _from_record(case: StressCase, row: dict[str, Any]) -> dict[str, Any]:
+    row = {**row, "group": case.group, "expect_stable": case.expect_stable, "note": case.note, "from_record": True,
+           "reused": False, "restarted": False}
+    return _judged(case, row)
 
 
 def _overtopped(run_dir: Path) -> float | None:
@@ -288,6 +329,11 @@ def write_page(out: Path, rows: list[dict], quick: bool, cfl: dict[str, Any] | N
          f"{len(failed)} failed, {sum(r['verdict'].startswith('explored') for r in rows)} exploratory. "
          "Energy change: (E(t) − E(0)) / E_pot(0), E = kinetic + potential + elastic, defined for closed, unforced "
          "scenes; E_pot(0) is measured above the lowest fluid particle.</p>"]
+    recorded = [r for r in rows if r.get("from_record")]
+    if recorded:
+        h.append(f"<p>{len(recorded)} of the rows come from the record (an earlier run of the same scene, overrides "
+                 f"and solver sources, at commit {html.escape(', '.join(sorted({str(r.get('commit')) for r in recorded})))}); "
+                 "their quantities are plotted where their run folders are on this machine.</p>")
     if cfl:
         h.append(f"<p>CFL sweep (dam break against the wall): every CFL up to {cfl['largest_completed']:g} completes; the "
                  f"energy dissipated stays within {cfl['energy_tolerance']:g} of E_pot(0) of the CFL "
@@ -337,32 +383,79 @@ def cfl_findings(rows: list[dict]) -> dict[str, Any] | None:
             "largest_consistent": max(consistent), "energy_tolerance": CFL_ENERGY_TOLERANCE}
 
 
-def run_stress(out: Path = OUT, quick: bool = False, only: list[str] | None = None, jobs: int | None = None,
+def run_stress(out: Path | None = None, quick: bool = False, only: list[str] | None = None, jobs: int | None = None,
                threads: int = 1, runs: Path | None = None, cases: list[StressCase] | None = None,
                case_timeout_s: float | None = None) -> tuple[list[dict], Path]:
     """Run the suite (or the named cases; or `cases` instead of the suite's), each into runs/<name> (default
-    runs/stress[_quick]/ for the suite's own folder, else out/runs), each stopped after `case_timeout_s`
-    seconds of wall time in this run (default: no limit), and write out/results.json and out/index.html."""
+    runs/stress[_quick]/ for the suite's own folders, else out/runs), each stopped after `case_timeout_s`
+    seconds of wall time in this run (default: no limit), and write out/results.json and out/index.html (out:
+    stress/, or stress/quick/ for the quick variants). A case whose row in out/results.json has its key
+    (`case_key`) and reached its end is taken from there and not run; the file keeps those rows of the cases
+    not asked for, and is rewritten as each case finishes. Returns the rows of the cases asked for."""
     if case_timeout_s is not None and not (math.isfinite(case_timeout_s) and case_timeout_s > 0):
         raise ValueError(f"case timeout {case_timeout_s!r} s is not valid; valid: a number of seconds > 0")
-    cases = stress_cases() if cases is None else cases
+    suite = stress_cases() if cases is None else cases
+    chosen = suite
     if only:
-        names = {c.name for c in cases}
+        names = {c.name for c in suite}
         unknown = [n for n in only if n not in names]
         if unknown:
             raise ValueError(f"stress case(s) {', '.join(unknown)} not valid; valid: {', '.join(sorted(names))}")
-        cases = [c for c in cases if c.name in only]
+        chosen = [c for c in suite if c.name in only]
+    if out is None:
+        out = QUICK_OUT if quick else OUT
     out.mkdir(parents=True, exist_ok=True)
     if runs is None:
-        runs = REPO_ROOT / "runs" / ("stress_quick" if quick else "stress") if out == OUT else out / "runs"
+        runs = REPO_ROOT / "runs" / ("stress_quick" if quick else "stress") if out in (OUT, QUICK_OUT) else out / "runs"
+    sources, commit = code_digest(SPH_SOURCES), git_commit()
+    keys = {c.name: case_key(c, quick, sources) for c in suite}
+    record = _record(out / "results.json", quick)
+    kept = {c.name: _from_record(c, record[c.name]) for c in suite
+            if c.name in record and record[c.name].get("key") == keys[c.name] and _reached_its_end(record[c.name])}
+    done: dict[str, dict] = {}
+    lock = threading.Lock()
+
+    def every() -> list[dict]:  # in the suite's order: this run's rows, else the record's
+        return [done.get(c.name) or kept[c.name] for c in suite if c.name in done or c.name in kept]
+
+    def one(case: StressCase) -> dict:
+        if case.name in kept:
+            row = kept[case.name]
+        else:
+            row = {**run_case(case, runs, quick, threads, case_timeout_s), "key": keys[case.name], "commit": commit}
+        with lock:
+            done[case.name] = row
+            _write_results(out, suite, every(), quick, threads, case_timeout_s)
+        return row
+
     workers = jobs or max(1, (os.cpu_count() or 1) // threads)
     with ThreadPoolExecutor(workers) as pool:  # each case is its own solver process
-        rows = list(pool.map(lambda c: run_case(c, runs, quick, threads, case_timeout_s), cases))
+        rows = list(pool.map(one, chosen))
+    cfl = _write_results(out, suite, every(), quick, threads, case_timeout_s)
+    return rows, write_page(out, every(), quick, cfl)
+
+
+def _record(path: Path, quick: bool) -> dict[str, dict]:
+    """The rows of an earlier results.json of the same variant (quick or full), by case name."""
+    if not path.is_file():
+        return {}
+    try:
+        data = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: not valid JSON ({exc}); move it away to start the suite afresh") from None
+    if data.get("quick") != quick:
+        return {}
+    return {r["name"]: r for r in data.get("cases", []) if "name" in r}
+
+
+def _write_results(out: Path, suite: list[StressCase], rows: list[dict], quick: bool, threads: int,
+                   case_timeout_s: float | None) -> dict[str, Any] | None:
     cfl = cfl_findings(rows)
+    names = {r["name"] for r in rows}
     write_json(out / "results.json", {"quick": quick, "threads_per_case": threads, "case_timeout_s": case_timeout_s,
                                       "cfl": cfl, "cases": rows,
-                                      "limits": {c.name: asdict(c.limits) for c in cases}})
-    return rows, write_page(out, rows, quick, cfl)
+                                      "limits": {c.name: asdict(c.limits) for c in suite if c.name in names}})
+    return cfl
 
 
 def write_chamber_scene(path: Path = CHAMBER_SCENE, height: float = 6.0, period: float = ROUGH_PERIOD,

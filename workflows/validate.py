@@ -3,7 +3,6 @@ Not part of `make test` (which runs the short variants in tests/)."""
 from __future__ import annotations
 
 import json
-import subprocess
 from pathlib import Path
 
 import matplotlib
@@ -16,21 +15,12 @@ import numpy as np
 from . import REPO_ROOT
 from .analysis import piston_m1, wavenumber, wrap_phase_deg
 from .coupled import write_json
+from .provenance import git_commit
 from .sph_run import SphResult, interrupted, resume_run, run_inputs, run_sph
 from .validation import dam_break, still_tank, wave_flume, wave_reflection
 
 SCENES = REPO_ROOT / "scenes"
 RUNS = REPO_ROOT / "runs" / "validation"
-
-
-def git_commit() -> str:
-    """The checkout's commit (with '+changes' when the tree differs from it), or 'unknown' outside git."""
-    def git(*args: str) -> str:
-        return subprocess.run(["git", *args], cwd=REPO_ROOT, capture_output=True, text=True, check=True).stdout.strip()
-    try:
-        return git("rev-parse", "--short", "HEAD") + ("+changes" if git("status", "--porcelain", "--untracked-files=no") else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
 
 
 class RunInterrupted(Exception):
