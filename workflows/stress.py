@@ -16,10 +16,10 @@ machines, and a stopped suite keeps what it finished.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import html
 import json
 import math
-import hashlib
 import os
 import threading
 import time
