@@ -167,3 +167,24 @@ def test_the_record_keeps_finished_cases_and_is_written_as_each_case_ends(tmp_pa
     assert [r["name"] for r in json.loads((tmp_path / "results.json").read_text())["cases"]] == ["first", "second"]
     # the full suite's record is not the quick one's
     assert stress._record(tmp_path / "results.json", quick=False) == {}
+
+
+def test_a_stopped_suite_starts_no_further_case(tmp_path, monkeypatch):
+    """A Ctrl-C reaching the suite while a case runs: the cases not yet begun are never begun (Executor.map
+    cancels its pending futures when its results stop being read; a pool left to shut down would start them)."""
+    import time
+    base = next(c for c in stress.stress_cases() if c.name == "still_water")
+    cases = [replace(base, name=n) for n in ("stopped", "running", "pending")]
+    ran = []
+
+    def fake_run(case, *args, **kwargs):
+        ran.append(case.name)
+        if case.name == "stopped":
+            raise KeyboardInterrupt
+        time.sleep(1.0)  # the worker holds this case while the interrupt reaches the suite
+        return {"name": case.name, "group": case.group, "status": "ok", "verdict": "pass"}
+
+    monkeypatch.setattr(stress, "run_case", fake_run)
+    with pytest.raises(KeyboardInterrupt):
+        stress.run_stress(tmp_path, quick=True, jobs=1, cases=cases)
+    assert "pending" not in ran
