@@ -42,8 +42,8 @@ from .analysis.richardson import richardson
 from .bench_sph import SCENE as BENCH_SPH_SCENE
 from .chamber import standalone_scene
 from .coupled import run_far_field_stage, write_json
-from .provenance import SPH_SOURCES, code_digest, git_commit
 from .owc_study import ChamberSpec, _incident, _sph_series, chamber_metrics, coupled_chamber_scene, run_case, spec_with
+from .provenance import SPH_SOURCES, code_digest, git_commit
 from .report import write_report
 from .sph_run import run_sph
 from .studies import standard_error
