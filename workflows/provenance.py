@@ -1,7 +1,8 @@
 """What a recorded result was made from: the digest of the code that produced it, and the checkout's commit.
 
-A result kept in the repository (validation/*.json, bench/accuracy.json, stress/results.json) is reused
-only while the code it names is unchanged, so a later session, or another machine, skips work already done.
+bench/accuracy.json and stress/results.json, kept in the repository, reuse a row only while the code it was
+measured with is unchanged, so that a later session, or another machine, skips work already done; the rows of
+validation/*.json name the commit they ran at.
 """
 from __future__ import annotations
 
