@@ -431,8 +431,9 @@ def run_stress(out: Path | None = None, quick: bool = False, only: list[str] | N
     workers = jobs or max(1, (os.cpu_count() or 1) // threads)
     with ThreadPoolExecutor(workers) as pool:  # each case is its own solver process
         rows = list(pool.map(one, chosen))
-    cfl = _write_results(out, suite, every(), quick, threads, case_timeout_s)
-    return rows, write_page(out, every(), quick, cfl)
+    final = every()
+    cfl = _write_results(out, suite, final, quick, threads, case_timeout_s)
+    return rows, write_page(out, final, quick, cfl)
 
 
 def _record(path: Path, quick: bool) -> dict[str, dict]:

@@ -19,7 +19,7 @@ def scene_for(period: float, mode: str = "flux_piston", transfer_correction: boo
     generation of the paddle signal alone is measured (the absorption's feedback makes up part of any
     generation error: at T = 4 s it turned a 27 % smaller paddle signal into a 10 % smaller wave).
     energy_calibration = False: a judged case runs once at signal gain 1 (a calibration is a few runs, each
-    hours long at T = 12 s here)."""
+    37-49 min on 2 threads at T = 12 s here)."""
     base = scene_file.load(SCENE)
     depth = float(base["far_field"]["wave"]["depth"])
     L0, L, cg = wavelength(BASE_PERIOD, depth), wavelength(period, depth), group_velocity(period, depth)
