@@ -72,7 +72,8 @@ stress: setup
 validate: setup
 	$(PY) -m workflows validate $(CASES)
 
-# The paper's studies, SPH against RANS (runs/studies/<study>/results.json and report/); QUICK=1 for the
+# The paper's studies, SPH against RANS (runs/studies/<study>/results.json and report/; a full study's finished
+# rows also go to validation/studies/<study>.json, kept in the repository, and are not run again); QUICK=1 for the
 # minutes-per-case variant, JOBS=N cases at a time, RANS_RANKS=N MPI ranks for each RANS chamber run.
 STUDY_ARGS = $(if $(QUICK),--quick) $(if $(JOBS),--jobs $(JOBS)) $(if $(RANS_RANKS),--rans-ranks $(RANS_RANKS))
 study-resonance study-resolution study-rough: study-%: setup

@@ -17,6 +17,7 @@ import workflows.bench_accuracy as ba
 from workflows import REPO_ROOT
 from workflows.analysis.richardson import richardson
 from workflows.bench_accuracy import time_ratio_at_equal_error
+from workflows.provenance import CHAMBER_SOURCES, SPH_SOURCES, chamber_code_digests
 
 
 @pytest.mark.parametrize("order", [1.0, 2.0, 3.3])
@@ -52,7 +53,7 @@ def test_time_ratio_at_equal_error_interpolates_log_log() -> None:
 
 
 def _copy_row_code(root: Path) -> None:
-    for top in ba._ROW_CODE + ba.SPH_SOURCES:
+    for top in CHAMBER_SOURCES + SPH_SOURCES:
         src = REPO_ROOT / top
         if src.is_file():
             (root / top).parent.mkdir(parents=True, exist_ok=True)
@@ -65,7 +66,7 @@ def test_stage_key_follows_the_spec_and_the_code_that_ran_it(tmp_path: Path) -> 
     _copy_row_code(tmp_path)
     coupled, *_, rans = ba.plan_stages(ba.QUICK)
     def key(stage: ba.Stage, threads: int = 2, foam: str = "v1912") -> str:
-        return ba.stage_key(stage, threads, foam, ba.row_code_digests(tmp_path))
+        return ba.stage_key(stage, threads, foam, chamber_code_digests(tmp_path))
 
     keys = {s.name: key(s) for s in (coupled, rans)}
     assert key(coupled) == keys[coupled.name]

@@ -1,5 +1,7 @@
 """The study sweep's bookkeeping: every finished case is kept the moment it finishes (local pool, SLURM array
-task, MPI rank), an interrupted sweep runs only what it lacks, and the ranks of an MPI sweep share the cases.
+task, MPI rank), an interrupted sweep runs only what it lacks, the ranks of an MPI sweep share the cases, and a
+full study's record (validation/studies/) carries its finished rows to a sweep on a fresh machine while their code
+is that of now.
 
 The chamber runs themselves are replaced by a stand-in that records its calls (each takes minutes for real;
 tests/test_owc_study.py runs a real one end to end): what is under test here is which cases run, where their
@@ -91,6 +93,82 @@ def test_an_interrupted_sweep_keeps_finished_cases_and_runs_only_the_rest(sweep,
     assert len(json.loads(results.read_text())["cases"]) == 2 * QUICK_CASES  # and the earlier one is left out
 
 
+FULL_CASES = len(studies.study_cases("resonance", quick=False).cases)
+
+
+def test_a_full_study_is_assembled_from_its_record_across_machines(sweep, monkeypatch, tmp_path):
+    calls, _ = sweep
+    monkeypatch.setattr(studies, "RECORD", tmp_path / "record")
+    record = tmp_path / "record" / "resonance.json"
+    periods = [c.period for c in studies.study_cases("resonance", quick=False).cases]
+    monkeypatch.setattr(studies, "run_case", stand_in(calls, stop_period=periods[2]))
+    with pytest.raises(KeyboardInterrupt):  # a session ends during the third case
+        studies.run_study("resonance", tmp_path / "first", jobs=1)
+    assert {(m, T) for m, T in rows_of(record)} == {(m, T) for T in periods[:2] for m in ("sph", "rans")}
+    assert all(r["key"] and r["commit"] for r in rows_of(record).values())
+
+    # the next session, on a machine without the first's run folders: only the rest runs
+    calls.write_text("")
+    monkeypatch.setattr(studies, "run_case", stand_in(calls))
+    out = tmp_path / "second"
+    studies.run_study("resonance", out, jobs=1)
+    assert periods_run(calls) == periods[2:]
+    assert len(rows_of(out / "results.json")) == len(rows_of(record)) == 2 * FULL_CASES
+    assert rows_of(out / "results.json")[("sph", periods[0])]["run_dir"].startswith(str(tmp_path / "first"))
+
+    # the SPH solver's sources changed: every case has an SPH row, so every case runs again, and the record's
+    # rows are replaced, not added to
+    code = studies.chamber_code_digests()
+    monkeypatch.setattr(studies, "chamber_code_digests", lambda: (code[0], "another solver"))
+    calls.write_text("")
+    studies.run_study("resonance", tmp_path / "third", jobs=1)
+    assert periods_run(calls) == periods
+    assert len(rows_of(record)) == 2 * FULL_CASES
+    # a SLURM array task adds its case to the record too
+    monkeypatch.setattr(studies, "chamber_code_digests", lambda: (code[0], "a third solver"))
+    studies.run_single("resonance", tmp_path / "array", False, 0, threads=1)
+    fresh = {k for k in rows_of(record) if k[1] == periods[0]}
+    assert all(rows_of(record)[k]["key"] == studies.row_key(k[0], studies.study_cases("resonance", False).cases[0],
+                                                             studies.find_openfoam().version, (code[0], "a third solver"))
+               for k in fresh)
+
+
+def test_a_failed_row_here_gives_way_to_the_records_finished_one(sweep, monkeypatch, tmp_path):
+    calls, _ = sweep
+    monkeypatch.setattr(studies, "RECORD", tmp_path / "record")
+    periods = [c.period for c in studies.study_cases("resonance", quick=False).cases]
+    monkeypatch.setattr(studies, "run_case", stand_in(calls, fail_period=periods[0]))
+    out = tmp_path / "here"
+    studies.run_study("resonance", out, jobs=1)
+    assert rows_of(out / "results.json")[("sph", periods[0])]["status"].startswith("failed")
+    assert ("sph", periods[0]) not in rows_of(tmp_path / "record" / "resonance.json")  # only finished rows go there
+    # another machine finishes the case and records it; this folder's failed row gives way to it
+    monkeypatch.setattr(studies, "run_case", stand_in(calls))
+    studies.run_single("resonance", tmp_path / "elsewhere", False, 0, threads=1)
+    calls.write_text("")
+    studies.run_study("resonance", out, jobs=1)
+    assert periods_run(calls) == []
+    assert rows_of(out / "results.json")[("sph", periods[0])]["status"] == "ok"
+
+
+def test_a_quick_study_leaves_the_record_alone(sweep, monkeypatch, tmp_path):
+    calls, results = sweep
+    monkeypatch.setattr(studies, "RECORD", tmp_path / "record")
+    monkeypatch.setattr(studies, "run_case", stand_in(calls))
+    studies.run_study("resonance", results.parent, quick=True, jobs=1)
+    assert len(rows_of(results)) == 2 * QUICK_CASES and not (tmp_path / "record").exists()
+
+
+def test_a_damaged_record_is_named_before_any_case_runs(sweep, monkeypatch, tmp_path):
+    calls, _ = sweep
+    monkeypatch.setattr(studies, "RECORD", tmp_path)
+    (tmp_path / "resonance.json").write_text('{"cases": [')
+    monkeypatch.setattr(studies, "run_case", stand_in(calls))
+    with pytest.raises(ValueError, match=r"resonance.json: not a study record .*move it away"):
+        studies.run_study("resonance", tmp_path / "out", jobs=1)
+    assert periods_run(calls) == []
+
+
 @pytest.mark.skipif(multiprocessing.get_start_method() != "fork",
                     reason="the pool's workers see the stand-in only when they are forked from this process")
 def test_the_local_pool_keeps_every_case(sweep, monkeypatch):
@@ -154,3 +232,14 @@ def test_mpi_ranks_share_the_cases_and_rank_0_reports(tmp_path):
     assert len({line.split()[1] for line in lines}) == 2  # on both ranks
     assert len(rows_of(out / "results.json")) == 2 * QUICK_CASES
     assert run.stdout.count("resonance: ") == 1  # rank 0 alone prints the summary
+
+
+def test_the_report_names_recorded_rows_whose_run_folders_are_elsewhere(tmp_path):
+    study = studies.study_cases("resonance", quick=True)
+    rows = [{"model": m, "T": c.period, "H": c.height, "dp": c.dp, "status": "ok", "K": 1.0, "phi_deg": 100.0,
+             "phi_out_in_deg": 120.0, "phi_out_in_well_conditioned": True, "cells": 1000, "window": [0.0, 1.0],
+             "run_dir": str(tmp_path / "another machine"), "spec": asdict(c)} for c in study.cases for m in ("sph", "rans")]
+    page = studies.report(study, tmp_path / "report", rows)  # no series to read: it must not try
+    text = (page.parent / "report.md").read_text()
+    assert f"{2 * QUICK_CASES} finished row(s) come from the study's record" in text
+    assert not list(page.parent.glob("timeseries_*.png")) and (page.parent / "sweep.png").is_file()

@@ -19,7 +19,6 @@ page (bench/accuracy/index.html + report.md). Never fails on timing.
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import os
@@ -43,14 +42,14 @@ from .bench_sph import SCENE as BENCH_SPH_SCENE
 from .chamber import standalone_scene
 from .coupled import run_far_field_stage, write_json
 from .owc_study import ChamberSpec, _incident, _sph_series, chamber_metrics, coupled_chamber_scene, run_case, spec_with
-from .provenance import SPH_SOURCES, code_digest, git_commit
+from .provenance import chamber_code_digests, git_commit, record_key
 from .report import write_report
 from .sph_run import run_sph
 from .studies import standard_error
 from .toolchain import find_openfoam
 
 __all__ = ["AccuracyPlan", "GROUPS", "Stage", "assemble", "effective_threads", "plan_stages",
-           "row_code_digests", "run_bench_accuracy", "stage_key", "time_ratio_at_equal_error"]
+           "run_bench_accuracy", "stage_key", "time_ratio_at_equal_error"]
 
 OUT = REPO_ROOT / "bench"
 RUNS = REPO_ROOT / "runs" / "bench_accuracy"
@@ -172,10 +171,6 @@ def plot_accuracy(groups: dict[str, list[dict]], path: Path) -> Path:
 
 
 GROUPS = ("coupled", "full_domain", "rans")
-# The code a row's numbers come from (the bench's own assembly is not in it): a row measured by another run, in
-# another session or on another machine like this one, is reused only while none of it has changed.
-_ROW_CODE = ("coupling", "foam_cases", "workflows/analysis", "workflows/chamber.py", "workflows/coupled.py",
-             "workflows/far_field.py", "workflows/far_field_scene.py", "workflows/owc_rans.py", "workflows/owc_study.py")
 
 
 @dataclass(frozen=True)
@@ -196,21 +191,13 @@ def plan_stages(plan: AccuracyPlan) -> list[Stage]:
     return stages
 
 
-def row_code_digests(root: Path = REPO_ROOT) -> tuple[str, str]:
-    """(the workflow and case code, the SPH solver's sources), read once when a bench starts: edits made while
-    it runs do not change the keys of the rows it measures with the code it loaded."""
-    return code_digest(_ROW_CODE, root), code_digest(SPH_SOURCES, root)
-
-
 def stage_key(stage: Stage, threads: int | None, openfoam_version: str, code: tuple[str, str]) -> str:
     """What a stage's row depends on: its spec, the thread count (the wall time does), OpenFOAM's version, the
-    code that runs and analyses it (`row_code_digests`; the SPH solver's only for SPH rows)."""
-    h = hashlib.sha256(json.dumps({"group": stage.group, "spec": asdict(stage.spec), "threads": threads,
-                                   "openfoam": openfoam_version}, sort_keys=True).encode())
-    h.update(code[0].encode())
-    if stage.group != "rans":
-        h.update(code[1].encode())
-    return h.hexdigest()[:20]
+    code that runs and analyses it (`chamber_code_digests`; the SPH solver's only for SPH rows). A row measured
+    by another run, in another session or on another machine like this one, is reused only while none of it has
+    changed."""
+    return record_key({"group": stage.group, "spec": asdict(stage.spec), "threads": threads,
+                       "openfoam": openfoam_version}, code[:1] if stage.group == "rans" else code)
 
 
 def _machine() -> dict[str, Any]:
@@ -387,7 +374,7 @@ def run_bench_accuracy(out: Path = OUT, quick: bool = False, threads: int | None
                          f"thread count is part of its key, so every stage would run again and those rows would be "
                          f"replaced: {advice}move the file away to start afresh on {threads}")
     foam_version = find_openfoam().version
-    code = row_code_digests()
+    code = chamber_code_digests()
     rows: list[dict] = []
     missing: list[str] = []
     stages = plan_stages(plan)

@@ -1,21 +1,27 @@
 """What a recorded result was made from: the digest of the code that produced it, and the checkout's commit.
 
-bench/accuracy.json and stress/results.json, kept in the repository, reuse a row only while the code it was
-measured with is unchanged, so that a later session, or another machine, skips work already done; the rows of
-validation/*.json name the commit they ran at.
+bench/accuracy.json, stress/results.json and the full studies' validation/studies/*.json, kept in the repository,
+reuse a row only while the code it was measured with is unchanged, so that a later session, or another machine,
+skips work already done; the rows of validation/*.json name the commit they ran at.
 """
 from __future__ import annotations
 
 import hashlib
+import json
 import subprocess
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 from . import REPO_ROOT
 
-__all__ = ["SPH_SOURCES", "code_digest", "git_commit"]
+__all__ = ["CHAMBER_SOURCES", "SPH_SOURCES", "chamber_code_digests", "code_digest", "git_commit", "record_key"]
 
 SPH_SOURCES = ("sph_solver", "workflows/sph_run.py")  # what builds and runs the SPH solver
+# What a chamber run's numbers come from besides the SPH solver: the far field, the coupling, the RANS chamber and
+# the analysis (the bench's and the studies' own assembly is not in it).
+CHAMBER_SOURCES = ("coupling", "foam_cases", "workflows/analysis", "workflows/chamber.py", "workflows/coupled.py",
+                   "workflows/far_field.py", "workflows/far_field_scene.py", "workflows/owc_rans.py",
+                   "workflows/owc_study.py")
 
 
 def code_digest(paths: Sequence[str], root: Path = REPO_ROOT) -> str:
@@ -31,6 +37,20 @@ def code_digest(paths: Sequence[str], root: Path = REPO_ROOT) -> str:
             h.update(str(rel).encode())
             h.update(f.read_bytes())
     return h.hexdigest()
+
+
+def chamber_code_digests(root: Path = REPO_ROOT) -> tuple[str, str]:
+    """(the chamber runs' workflow and case code, the SPH solver's sources), read once when a bench or a study
+    starts: edits made while it runs do not change the keys of the rows it measures with the code it loaded."""
+    return code_digest(CHAMBER_SOURCES, root), code_digest(SPH_SOURCES, root)
+
+
+def record_key(inputs: dict[str, Any], digests: Sequence[str]) -> str:
+    """A recorded row's key: what it was run with (as sorted JSON) and the digests of the code it depends on."""
+    h = hashlib.sha256(json.dumps(inputs, sort_keys=True).encode())
+    for digest in digests:
+        h.update(digest.encode())
+    return h.hexdigest()[:20]
 
 
 def git_commit() -> str:

@@ -11,9 +11,16 @@ report (HTML + Markdown, PNG plots, the settings) into its folder. Cases run on 
 `cases/<case>/rows.json` at once, whichever way it ran, so a sweep that is interrupted (or an array task, or an
 MPI rank) loses no finished case: the next sweep reads them back with results.json and runs only the rest (and
 every stage is cached anyway).
+
+A full study takes hours on a small machine (its T = 7 s SPH case alone took 1,262 s on 2 threads), and its
+run folders may not outlive the machine. So its finished rows also go to a record kept in the
+repository, validation/studies/<study>.json: a row found there (or in the sweep's folder) whose key (`row_key`:
+its model, its spec, OpenFOAM's version and the code it ran with) is that of now is not run again, and the study
+is assembled over as many sessions as it takes.
 """
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import traceback
@@ -31,10 +38,13 @@ from .analysis.owc_matched_eigenfunctions import linear_chamber_response
 from .analysis.richardson import richardson
 from .coupled import write_json
 from .owc_study import ChamberSpec, run_case, spec_with
+from .provenance import chamber_code_digests, git_commit, record_key
 from .report import (plot_convergence, plot_cost_error, plot_force_peaks, plot_snapshot, plot_sweep, plot_timeseries,
                      write_report)
+from .toolchain import find_openfoam
 
-__all__ = ["STUDIES", "Study", "convergence", "run_study", "slurm_script", "sph_sizes", "standard_error", "study_cases"]
+__all__ = ["RECORD", "STUDIES", "Study", "convergence", "row_key", "run_study", "slurm_script", "sph_sizes",
+           "standard_error", "study_cases"]
 
 # Study resolution: H/dp = 10 for the SPH (as the paper's finest), 10 cells per H for the RANS.
 FULL = ChamberSpec(dp=0.2, rans_cells_per_height=10.0, far_field_dp=0.1, analysis_periods=4.0)
@@ -78,19 +88,43 @@ def _case_dir(out: Path, spec: ChamberSpec) -> Path:
 
 
 ROWS_FILE = "rows.json"  # a finished case's rows, in its case folder
+RECORD = REPO_ROOT / "validation" / "studies"  # the full studies' finished rows, <study>.json, kept in the repository
 
 
-def _run_one(args: tuple[ChamberSpec, tuple[str, ...], Path, int | None, int]) -> list[dict[str, Any]]:
-    spec, models, out, threads, rans_ranks = args
-    case_dir = _case_dir(out, spec)
+def row_key(model: str, spec: ChamberSpec, openfoam_version: str, code: tuple[str, str]) -> str:
+    """What a study row depends on: its model and spec, OpenFOAM's version (both models take the incident wave
+    from its far field) and the code that runs and analyses it (`chamber_code_digests`; the SPH solver's sources
+    only for an SPH row). Not the thread count, which changes only the wall time."""
+    return record_key({"model": model, "spec": asdict(spec), "openfoam": openfoam_version},
+                      code if model == "sph" else code[:1])
+
+
+@dataclass(frozen=True)
+class _Task:
+    spec: ChamberSpec
+    models: tuple[str, ...]
+    out: Path
+    threads: int | None
+    rans_ranks: int
+    keys: dict[str, str]        # model -> row_key
+    record: Path | None         # the study's record, where its finished rows go too
+
+
+def _run_one(task: _Task) -> list[dict[str, Any]]:
+    case_dir = _case_dir(task.out, task.spec)
     try:
-        rows = run_case(spec, case_dir, progress=False, threads=threads, models=models, rans_ranks=rans_ranks)
+        rows = run_case(task.spec, case_dir, progress=False, threads=task.threads, models=task.models,
+                        rans_ranks=task.rans_ranks)
     except Exception as exc:  # a failed case is a row with its reason; the sweep carries on
-        rows = [{"model": m, "T": spec.period, "H": spec.height, "dp": spec.dp, "status": f"failed: {exc}",
-                 "traceback": traceback.format_exc(limit=3), "spec": asdict(spec), "run_dir": str(case_dir)}
-                for m in models]
+        rows = [{"model": m, "T": task.spec.period, "H": task.spec.height, "dp": task.spec.dp, "status": f"failed: {exc}",
+                 "traceback": traceback.format_exc(limit=3), "spec": asdict(task.spec), "run_dir": str(case_dir)}
+                for m in task.models]
+    commit = git_commit()
+    rows = [{**r, "key": task.keys[r["model"]], "commit": commit} for r in rows]
     case_dir.mkdir(parents=True, exist_ok=True)
     write_json(case_dir / ROWS_FILE, {"cases": rows})
+    if task.record is not None:
+        _add_to_record(task.record, [r for r in rows if r.get("status") == "ok"])
     return rows
 
 
@@ -105,17 +139,61 @@ def _finished_rows(out: Path) -> dict[str, dict]:
     return {_key(r): r for f in files if f.is_file() for r in json.loads(f.read_text())["cases"]}
 
 
+def _recorded_rows(record: Path | None) -> dict[str, dict]:
+    if record is None or not record.is_file():
+        return {}
+    try:
+        return {_key(r): r for r in json.loads(record.read_text())["cases"]}
+    except (json.JSONDecodeError, KeyError, TypeError) as exc:
+        raise ValueError(f"{record}: not a study record ({exc}); move it away to start the study's record afresh") from None
+
+
+def _add_to_record(record: Path, rows: list[dict]) -> None:
+    """Rows into the record, each replacing the one of its model and spec. Under a lock: the workers of a pool,
+    the ranks of an MPI sweep and the tasks of a SLURM array add to one file."""
+    if not rows:
+        return
+    record.parent.mkdir(parents=True, exist_ok=True)
+    with open(record.with_name(f".{record.name}.lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        kept = _recorded_rows(record)
+        kept.update({_key(r): r for r in rows})
+        ordered = sorted(kept.values(), key=lambda r: (r["T"], r["H"], r.get("dp") or 0.0, r["model"], _key(r)))
+        write_json(record, {"study": record.stem, "note": "the full study's finished rows, kept in the repository; "
+                            "workflows/studies.py reuses a row while its key (row_key) is that of the code of now",
+                            "cases": ordered})
+
+
+def _tasks(study: Study, out: Path, threads: int | None, rans_ranks: int, record: Path | None) -> list[_Task]:
+    code, foam = chamber_code_digests(), find_openfoam().version
+    return [_Task(spec, models, out, threads, rans_ranks, {m: row_key(m, spec, foam, code) for m in models}, record)
+            for spec, models in zip(study.cases, study.models)]
+
+
+def _study_record(name: str, quick: bool, record: bool) -> Path | None:
+    return RECORD / f"{name}.json" if record and not quick else None
+
+
 def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None,
-              threads: int | None = None, rans_ranks: int = 1) -> Path | None:
+              threads: int | None = None, rans_ranks: int = 1, record: bool = True) -> Path | None:
     """Run (or resume) a study into `out`; returns the report's HTML path (None on an MPI rank other than 0,
-    which leaves results.json and the report to rank 0)."""
+    which leaves results.json and the report to rank 0). A case whose rows, with the keys of now (`row_key`),
+    are finished in `out` or (a full study, `record`) in its record RECORD/<name>.json is not run again; a full
+    study adds each finished case's rows to the record."""
     study = study_cases(name, quick)
     out.mkdir(parents=True, exist_ok=True)
     results = out / "results.json"
-    keys = [[_key({"model": m, "spec": asdict(spec)}) for m in models] for spec, models in zip(study.cases, study.models)]
-    rows = {k: r for k, r in _finished_rows(out).items() if any(k in ks for ks in keys)}  # not an earlier definition's
-    todo = [(spec, models, out, threads, rans_ranks) for spec, models, ks in zip(study.cases, study.models, keys)
-            if not all(rows.get(k, {}).get("status") == "ok" for k in ks)]
+    tasks = _tasks(study, out, threads, rans_ranks, _study_record(name, quick, record))
+    expected = {_key({"model": m, "spec": asdict(t.spec)}): k for t in tasks for m, k in t.keys.items()}
+    rows: dict[str, dict] = {}
+    # this sweep's own rows first (their run folders are here, for the report's plots); a finished row of the
+    # record stands in for one that failed here
+    for found in (_finished_rows(out), _recorded_rows(tasks[0].record)):
+        for k, r in found.items():
+            if k in expected and r.get("key") == expected[k] and rows.get(k, {}).get("status") != "ok":
+                rows[k] = r
+    todo = [t for t in tasks if not all(rows.get(k, {}).get("status") == "ok"
+                                        for k in (_key({"model": m, "spec": asdict(t.spec)}) for m in t.models))]
 
     def keep(new: list[dict]) -> None:
         for r in new:
@@ -125,7 +203,7 @@ def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None
     comm = _mpi_world()
     if comm is not None and comm.Get_size() > 1:
         todo = comm.bcast(todo, root=0)  # one list for all: a rank that read the folders later would split another
-        mine = [_run_one(a) for a in todo[comm.Get_rank()::comm.Get_size()]]
+        mine = [_run_one(t) for t in todo[comm.Get_rank()::comm.Get_size()]]
         gathered = comm.gather([r for rows_ in mine for r in rows_], root=0)
         if comm.Get_rank() != 0:
             return None
@@ -134,11 +212,11 @@ def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None
     else:
         workers = jobs or max(1, (os.cpu_count() or 1) // (threads or os.cpu_count() or 1))
         if workers == 1 or len(todo) <= 1:
-            for a in todo:
-                keep(_run_one(a))
+            for t in todo:
+                keep(_run_one(t))
         else:
             with ProcessPoolExecutor(workers) as pool:
-                for done in as_completed([pool.submit(_run_one, a) for a in todo]):
+                for done in as_completed([pool.submit(_run_one, t) for t in todo]):
                     keep(done.result())
     if not todo:
         keep([])  # results.json from the case folders alone (an array job's tasks, a sweep stopped before its end)
@@ -251,10 +329,12 @@ def report(study: Study, out: Path, rows: list[dict]) -> Path:
         plots.append(("the distribution of the wall-force peaks: each wave's in the analysis window",
                       plot_force_peaks(ok, out / "force_peaks.png")))
     # Every case that ran both models: its time series; every SPH case: a snapshot at its front wall's largest
-    # force in the window (the impact, in rough seas; snapshots are half a period apart).
-    for sph in (r for r in ok if r["model"] == "sph"):
+    # force in the window (the impact, in rough seas; snapshots are half a period apart). Rows taken from the
+    # record may have run on another machine, their folders not here: they have no plots.
+    here = [r for r in ok if Path(r["run_dir"]).is_dir()]
+    for sph in (r for r in here if r["model"] == "sph"):
         tag = f"T{sph['T']:g}_H{sph['H']:g}_dp{sph['dp']:g}"
-        rans = next((r for r in ok if r["model"] == "rans" and r["T"] == sph["T"] and r["H"] == sph["H"]), None)
+        rans = next((r for r in here if r["model"] == "rans" and r["T"] == sph["T"] and r["H"] == sph["H"]), None)
         if rans:
             plots.append((f"time series at T = {sph['T']:g} s, H = {sph['H']:g} m, SPH dp = {sph['dp']:g} m, RANS "
                           f"{rans['cells']:,} cells (analysis window shaded)",
@@ -267,7 +347,11 @@ def report(study: Study, out: Path, rows: list[dict]) -> Path:
             plots.append((f"SPH particles coloured by pressure, T = {sph['T']:g} s, H = {sph['H']:g} m, "
                           f"dp = {sph['dp']:g} m, nearest the front wall's largest force", snap))
     failed = [r for r in rows if r.get("status") != "ok"]
-    summary = [f"{len(ok)} model runs finished, {len(failed)} failed; results.json beside this page.",
+    elsewhere = len(ok) - len(here)
+    summary = [f"{len(ok)} model runs finished, {len(failed)} failed; results.json beside this page."
+               + (f" {elsewhere} finished row(s) come from the study's record (validation/studies/, each with its "
+                  "commit) and their run folders are not on this machine: no time series or snapshot for them."
+                  if elsewhere else ""),
                "K = H1(eta_in)/H1(incident at the front-wall face, incident-only far field); phi_deg: lag of eta_in "
                "behind that incident wave; phi_out_in_deg: lag of eta_in behind eta_out (ill-conditioned where "
                "|eta_out| < 0.2 of the incident amplitude)."]
@@ -320,9 +404,11 @@ export OMP_NUM_THREADS={threads}
     return paths
 
 
-def run_single(name: str, out: Path, quick: bool, index: int, threads: int | None, rans_ranks: int = 1) -> list[dict]:
-    """One case of a study (a SLURM array task): its rows in its case folder, its stages in the shared cache."""
+def run_single(name: str, out: Path, quick: bool, index: int, threads: int | None, rans_ranks: int = 1,
+               record: bool = True) -> list[dict]:
+    """One case of a study (a SLURM array task): its rows in its case folder (and, a full study's, in its record),
+    its stages in the shared cache."""
     study = study_cases(name, quick)
     if not 0 <= index < len(study.cases):
         raise ValueError(f"--case {index}: the {name} study has cases 0 to {len(study.cases) - 1}")
-    return _run_one((study.cases[index], study.models[index], out, threads, rans_ranks))
+    return _run_one(_tasks(study, out, threads, rans_ranks, _study_record(name, quick, record))[index])
