@@ -22,11 +22,13 @@ from pathlib import Path
 import pytest
 
 from workflows import REPO_ROOT, studies
+from workflows.owc_rans import OWCRansError
 
 QUICK_CASES = len(studies.study_cases("resonance", quick=True).cases)
 
 
-def stand_in(calls: Path, fail_period: float | None = None, stop_period: float | None = None):
+def stand_in(calls: Path, fail_period: float | None = None, stop_period: float | None = None,
+             rans_fail_period: float | None = None):
     """A run_case that appends the case's period to `calls` and returns one finished row per model."""
     def run_case(spec, out_dir, progress=True, threads=None, models=("sph", "rans"), rans_ranks=1):
         with calls.open("a") as f:
@@ -35,6 +37,8 @@ def stand_in(calls: Path, fail_period: float | None = None, stop_period: float |
             raise KeyboardInterrupt  # the sweep is stopped while this case runs
         if spec.period == fail_period:
             raise RuntimeError("interFoam diverged")
+        if spec.period == rans_fail_period and "rans" in models:
+            raise OWCRansError("interFoam diverged: its time step collapsed")  # after the SPH stage, as run_case runs
         Path(out_dir).mkdir(parents=True, exist_ok=True)
         return [{"model": m, "T": spec.period, "H": spec.height, "status": "ok", "K": 1.0 + spec.period / 100,
                  "phi_deg": 90.0, "run_dir": str(out_dir), "spec": asdict(spec)} for m in models]
@@ -243,3 +247,14 @@ def test_the_report_names_recorded_rows_whose_run_folders_are_elsewhere(tmp_path
     text = (page.parent / "report.md").read_text()
     assert f"{2 * QUICK_CASES} finished row(s) come from the study's record" in text
     assert not list(page.parent.glob("timeseries_*.png")) and (page.parent / "sweep.png").is_file()
+
+
+def test_a_failed_rans_chamber_keeps_the_cases_sph_row(sweep, monkeypatch, tmp_path):
+    calls, results = sweep
+    periods = [c.period for c in studies.study_cases("resonance", quick=True).cases]
+    monkeypatch.setattr(studies, "run_case", stand_in(calls, rans_fail_period=periods[0]))
+    studies.run_study("resonance", results.parent, quick=True, jobs=1)
+    rows = rows_of(results)
+    assert rows[("sph", periods[0])]["status"] == "ok"  # from the SPH's cached stages, run again alone
+    assert rows[("rans", periods[0])]["status"] == "failed: interFoam diverged: its time step collapsed"
+    assert periods_run(calls) == [periods[0], periods[0], *periods[1:]]

@@ -23,6 +23,7 @@ from __future__ import annotations
 import fcntl
 import json
 import os
+import sys
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
@@ -37,6 +38,7 @@ from . import REPO_ROOT
 from .analysis.owc_matched_eigenfunctions import linear_chamber_response
 from .analysis.richardson import richardson
 from .coupled import write_json
+from .owc_rans import OWCRansError
 from .owc_study import ChamberSpec, run_case, spec_with
 from .provenance import chamber_code_digests, git_commit, record_key
 from .report import (plot_convergence, plot_cost_error, plot_force_peaks, plot_snapshot, plot_sweep, plot_timeseries,
@@ -110,15 +112,34 @@ class _Task:
     record: Path | None         # the study's record, where its finished rows go too
 
 
-def _run_one(task: _Task) -> list[dict[str, Any]]:
+def _case_rows(task: _Task, models: tuple[str, ...]) -> list[dict[str, Any]]:
+    """run_case's rows of `models`, or a failed row per model with its reason (the sweep carries on). A RANS
+    chamber that fails does not take the SPH row with it: run_case runs the SPH first, so its stages are cached
+    and give its row again."""
     case_dir = _case_dir(task.out, task.spec)
     try:
-        rows = run_case(task.spec, case_dir, progress=False, threads=task.threads, models=task.models,
+        return run_case(task.spec, case_dir, progress=False, threads=task.threads, models=models,
                         rans_ranks=task.rans_ranks)
-    except Exception as exc:  # a failed case is a row with its reason; the sweep carries on
-        rows = [{"model": m, "T": task.spec.period, "H": task.spec.height, "dp": task.spec.dp, "status": f"failed: {exc}",
-                 "traceback": traceback.format_exc(limit=3), "spec": asdict(task.spec), "run_dir": str(case_dir)}
-                for m in task.models]
+    except OWCRansError:
+        if "rans" in models and len(models) > 1:
+            failed = _failed_rows(task, ("rans",))
+            return _case_rows(task, tuple(m for m in models if m != "rans")) + failed
+        return _failed_rows(task, models)
+    except Exception:
+        return _failed_rows(task, models)
+
+
+def _failed_rows(task: _Task, models: tuple[str, ...]) -> list[dict[str, Any]]:
+    """A row per model for the exception being handled."""
+    exc = sys.exc_info()[1]
+    return [{"model": m, "T": task.spec.period, "H": task.spec.height, "dp": task.spec.dp, "status": f"failed: {exc}",
+             "traceback": traceback.format_exc(limit=3), "spec": asdict(task.spec),
+             "run_dir": str(_case_dir(task.out, task.spec))} for m in models]
+
+
+def _run_one(task: _Task) -> list[dict[str, Any]]:
+    case_dir = _case_dir(task.out, task.spec)
+    rows = _case_rows(task, task.models)
     commit = git_commit()
     rows = [{**r, "key": task.keys[r["model"]], "commit": commit} for r in rows]
     case_dir.mkdir(parents=True, exist_ok=True)
