@@ -111,6 +111,10 @@ class _Task:
     keys: dict[str, str]        # model -> row_key
     record: Path | None         # the study's record, where its finished rows go too
 
+    def ids(self) -> dict[str, str]:
+        """model -> the row's identity in a sweep (`_key`: its model and spec)."""
+        return {m: _key({"model": m, "spec": asdict(self.spec)}) for m in self.models}
+
 
 def _case_rows(task: _Task, models: tuple[str, ...]) -> list[dict[str, Any]]:
     """run_case's rows of `models`, or a failed row per model with its reason (the sweep carries on). A RANS
@@ -191,21 +195,21 @@ def _tasks(study: Study, out: Path, threads: int | None, rans_ranks: int, record
             for spec, models in zip(study.cases, study.models)]
 
 
-def _study_record(name: str, quick: bool, record: bool) -> Path | None:
-    return RECORD / f"{name}.json" if record and not quick else None
+def _study_record(name: str, quick: bool) -> Path | None:
+    return None if quick else RECORD / f"{name}.json"
 
 
 def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None,
-              threads: int | None = None, rans_ranks: int = 1, record: bool = True) -> Path | None:
+              threads: int | None = None, rans_ranks: int = 1) -> Path | None:
     """Run (or resume) a study into `out`; returns the report's HTML path (None on an MPI rank other than 0,
     which leaves results.json and the report to rank 0). A case whose rows, with the keys of now (`row_key`),
-    are finished in `out` or (a full study, `record`) in its record RECORD/<name>.json is not run again; a full
-    study adds each finished case's rows to the record."""
+    are finished in `out` or (a full study) in its record RECORD/<name>.json is not run again; a full study adds
+    each finished case's rows to the record."""
     study = study_cases(name, quick)
     out.mkdir(parents=True, exist_ok=True)
     results = out / "results.json"
-    tasks = _tasks(study, out, threads, rans_ranks, _study_record(name, quick, record))
-    expected = {_key({"model": m, "spec": asdict(t.spec)}): k for t in tasks for m, k in t.keys.items()}
+    tasks = _tasks(study, out, threads, rans_ranks, _study_record(name, quick))
+    expected = {t.ids()[m]: k for t in tasks for m, k in t.keys.items()}
     rows: dict[str, dict] = {}
     # this sweep's own rows first (their run folders are here, for the report's plots); a finished row of the
     # record stands in for one that failed here
@@ -213,8 +217,7 @@ def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None
         for k, r in found.items():
             if k in expected and r.get("key") == expected[k] and rows.get(k, {}).get("status") != "ok":
                 rows[k] = r
-    todo = [t for t in tasks if not all(rows.get(k, {}).get("status") == "ok"
-                                        for k in (_key({"model": m, "spec": asdict(t.spec)}) for m in t.models))]
+    todo = [t for t in tasks if not all(rows.get(k, {}).get("status") == "ok" for k in t.ids().values())]
 
     def keep(new: list[dict]) -> None:
         for r in new:
@@ -425,11 +428,10 @@ export OMP_NUM_THREADS={threads}
     return paths
 
 
-def run_single(name: str, out: Path, quick: bool, index: int, threads: int | None, rans_ranks: int = 1,
-               record: bool = True) -> list[dict]:
+def run_single(name: str, out: Path, quick: bool, index: int, threads: int | None, rans_ranks: int = 1) -> list[dict]:
     """One case of a study (a SLURM array task): its rows in its case folder (and, a full study's, in its record),
     its stages in the shared cache."""
     study = study_cases(name, quick)
     if not 0 <= index < len(study.cases):
         raise ValueError(f"--case {index}: the {name} study has cases 0 to {len(study.cases) - 1}")
-    return _run_one(_tasks(study, out, threads, rans_ranks, _study_record(name, quick, record))[index])
+    return _run_one(_tasks(study, out, threads, rans_ranks, _study_record(name, quick))[index])
