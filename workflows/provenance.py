@@ -14,7 +14,7 @@ from typing import Any, Sequence
 
 from . import REPO_ROOT
 
-__all__ = ["CHAMBER_SOURCES", "SPH_SOURCES", "chamber_code_digests", "code_digest", "git_commit", "record_key"]
+__all__ = ["CHAMBER_SOURCES", "RECORDS", "SPH_SOURCES", "chamber_code_digests", "code_digest", "git_commit", "record_key"]
 
 SPH_SOURCES = ("sph_solver", "workflows/sph_run.py")  # what builds and runs the SPH solver
 # What a chamber run's numbers come from besides the SPH solver: the far field, the coupling, the RANS chamber and
@@ -53,12 +53,18 @@ def record_key(inputs: dict[str, Any], digests: Sequence[str]) -> str:
     return h.hexdigest()[:20]
 
 
-def git_commit() -> str:
-    """The checkout's commit (with '+changes' when the tree differs from it), or 'unknown' outside git."""
+# Measured results kept in the repository: rewritten while suites run, and not the code a row ran with.
+RECORDS = ("bench", "stress", "validation")
+
+
+def git_commit(root: Path = REPO_ROOT) -> str:
+    """The checkout's commit (with '+changes' when a tracked file other than the records differs from it), or
+    'unknown' outside git."""
     def git(*args: str) -> str:
-        return subprocess.run(["git", *args], cwd=REPO_ROOT, capture_output=True, text=True, check=True,
+        return subprocess.run(["git", *args], cwd=root, capture_output=True, text=True, check=True,
                               timeout=10).stdout.strip()
     try:
-        return git("rev-parse", "--short", "HEAD") + ("+changes" if git("status", "--porcelain", "--untracked-files=no") else "")
+        changed = git("status", "--porcelain", "--untracked-files=no", "--", ".", *(f":(exclude){r}" for r in RECORDS))
+        return git("rev-parse", "--short", "HEAD") + ("+changes" if changed else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"

@@ -110,6 +110,7 @@ class _Task:
     rans_ranks: int
     keys: dict[str, str]        # model -> row_key
     record: Path | None         # the study's record, where its finished rows go too
+    commit: str                 # the checkout's, when the study started (as the keys' code digests)
 
     def ids(self) -> dict[str, str]:
         """model -> the row's identity in a sweep (`_key`: its model and spec)."""
@@ -143,9 +144,7 @@ def _failed_rows(task: _Task, models: tuple[str, ...]) -> list[dict[str, Any]]:
 
 def _run_one(task: _Task) -> list[dict[str, Any]]:
     case_dir = _case_dir(task.out, task.spec)
-    rows = _case_rows(task, task.models)
-    commit = git_commit()
-    rows = [{**r, "key": task.keys[r["model"]], "commit": commit} for r in rows]
+    rows = [{**r, "key": task.keys[r["model"]], "commit": task.commit} for r in _case_rows(task, task.models)]
     case_dir.mkdir(parents=True, exist_ok=True)
     write_json(case_dir / ROWS_FILE, {"cases": rows})
     if task.record is not None:
@@ -190,9 +189,9 @@ def _add_to_record(record: Path, rows: list[dict]) -> None:
 
 
 def _tasks(study: Study, out: Path, threads: int | None, rans_ranks: int, record: Path | None) -> list[_Task]:
-    code, foam = chamber_code_digests(), find_openfoam().version
-    return [_Task(spec, models, out, threads, rans_ranks, {m: row_key(m, spec, foam, code) for m in models}, record)
-            for spec, models in zip(study.cases, study.models)]
+    code, foam, commit = chamber_code_digests(), find_openfoam().version, git_commit()
+    return [_Task(spec, models, out, threads, rans_ranks, {m: row_key(m, spec, foam, code) for m in models}, record,
+                  commit) for spec, models in zip(study.cases, study.models)]
 
 
 def _study_record(name: str, quick: bool) -> Path | None:
