@@ -147,6 +147,20 @@ def test_mesh_levels_refine_every_cell_and_keep_still_water_on_a_face():
         assert np.max(np.maximum(sizes[1:] / sizes[:-1], sizes[:-1] / sizes[1:])) < 1.35
 
 
+def test_the_overtopping_zone_holds_the_faces_over_the_wall_far_from_the_inlet(tmp_path):
+    """The zone's box is written with six significant digits: it must keep its thickness at any x. (With the wall
+    7.5 wavelengths from the inlet at T = 7 s, 449.66 m, a box 5e-4 m thick came out as (449.659 ...) (449.659 ...),
+    held no face, and interFoam stopped at its first step: 'Region has no faces'.)"""
+    from workflows.toolchain import find_openfoam
+    foam = find_openfoam()
+    case = foam_case_config(chamber_geometry(7.0, flume_wavelengths=7.5), H, 7.0, cells_per_height=10.0)
+    build_case(case, tmp_path / "case")
+    for tool in ("blockMesh", "topoSet"):
+        log = tmp_path / "case" / f"log.{tool}"
+        assert foam.run([tool], tmp_path / "case", log).returncode == 0, log.read_text()
+    assert f"faceZoneSet overtopping now size {case.mesh().rows[2].cells}" in log.read_text()
+
+
 def test_case_dictionaries(tmp_path):
     case = foam_case_config(geometry(), H, T, free_decay=-0.55)
     layout = build_case(case, tmp_path / "case")
@@ -160,7 +174,8 @@ def test_case_dictionaries(tmp_path):
     assert functions["frontWallForce"]["patches"] == ["frontWall"] and functions["backWallForce"]["patches"] == ["backWall"]
     assert functions["overtopping"]["regionType"] == "faceZone" and functions["overtopping"]["fields"] == ["alphaPhi0.water"]
     crest = read("system/topoSetDict")["actions"][0]["box"]  # thin around the chamber side of the wall, above its top
-    assert crest[0][0] < case.x_front_inner < crest[1][0] and crest[1][0] - crest[0][0] < 1e-3
+    wall_cell = case.mesh().columns[1].length / case.mesh().columns[1].cells
+    assert crest[0][0] < case.x_front_inner < crest[1][0] and crest[1][0] - crest[0][0] < wall_cell  # the cells beside stay out
     assert crest[0][2] == pytest.approx(case.z_wall_top)
     nz = len(layout.z_faces) - 1
     assert len(functions["gauges"]["probeLocations"]) == nz * len(case.gauges)

@@ -128,7 +128,11 @@ def _write_crest(case: Path, mesh: ChamberMesh) -> None:
     d = _edit(case / "system" / "topoSetDict")
     x = mesh.columns[2].origin
     z_top = mesh.rows[2].origin
-    eps = 1e-3 * mesh.thickness
+    # A quarter of the wall column's cell width: the faces of the cells beside the interface, half a cell away,
+    # stay out, and the box keeps its thickness when PyFoam writes it with six significant digits (5e-4 m did
+    # not with the wall at x = 449.66 m: the box held no face and interFoam stopped).
+    wall = mesh.columns[1]
+    eps = 0.25 * wall.length / wall.cells
     d["actions"][0]["box"] = _box((x - eps, -1.0, z_top), (x + eps, mesh.thickness + 1.0, mesh.z.length + 1.0))
     d.writeFile()
 
