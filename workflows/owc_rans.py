@@ -21,9 +21,10 @@ from scipy.optimize import curve_fit
 
 from coupling.foam_output import read_gauges
 from foam_cases.owc_chamber import (FORCE_PATCHES, OVERTOPPING_FUNCTION, ChamberCase, ChamberLayout, build_case,
-                                    check_case, read_forces, read_surface_value, template_files)
+                                    check_case, read_forces, read_surface_value)
 
 from .far_field import cache_root, kept_as_failed, not_used, refuse_non_finite, run_interfoam
+from .provenance import code_digest
 from .toolchain import OpenFOAM, find_openfoam
 
 __all__ = ["FreeDecayFit", "OWCRansError", "OWCRansSeries", "case_hash", "fit_free_decay", "read_series", "run_owc_rans"]
@@ -57,14 +58,17 @@ class OWCRansSeries:
     run_dir: Path
 
 
+# The chamber case's templates and builder, and the far-field flume's that it builds on.
+CASE_SOURCES = ("foam_cases/owc_chamber", "foam_cases/wave_flume")
+
+
 def case_hash(case: ChamberCase, foam: OpenFOAM) -> str:
-    """Hash of what decides the simulation: the case, the template files, OpenFOAM's version."""
+    """Hash of what decides the simulation: the case, OpenFOAM's version, the template files and the builder that
+    fills them in (its overtopping zone once held 2 of the 6 faces over the wall on one mesh)."""
     h = hashlib.sha256()
     h.update(json.dumps({"format": RUN_FORMAT, "case": asdict(case), "openfoam": foam.version},
                         sort_keys=True, default=str).encode())
-    for path in template_files():
-        h.update(f"{path.parent.name}/{path.name}".encode())
-        h.update(path.read_bytes())
+    h.update(code_digest(CASE_SOURCES).encode())
     return h.hexdigest()[:16]
 
 

@@ -50,10 +50,6 @@ class ChamberLayout:
         return cls(**json.loads((case_dir / LAYOUT_FILE).read_text()))
 
 
-def template_files() -> list[Path]:
-    return sorted([p for p in TEMPLATE.rglob("*") if p.is_file()] + [FLUME_TEMPLATE / f for f in SHARED_FILES])
-
-
 def _edit(path: Path) -> ParsedParameterFile:
     return ParsedParameterFile(str(path))
 
