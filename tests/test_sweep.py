@@ -258,3 +258,9 @@ def test_a_failed_rans_chamber_keeps_the_cases_sph_row(sweep, monkeypatch, tmp_p
     assert rows[("sph", periods[0])]["status"] == "ok"  # from the SPH's cached stages, run again alone
     assert rows[("rans", periods[0])]["status"] == "failed: interFoam diverged: its time step collapsed"
     assert periods_run(calls) == [periods[0], periods[0], *periods[1:]]
+    # the next sweep runs that case's RANS alone: its SPH row is finished
+    models_run = []
+    monkeypatch.setattr(studies, "run_case", lambda spec, out_dir, models, **kw: models_run.append(models) or
+                        stand_in(calls)(spec, out_dir, models=models, **kw))
+    studies.run_study("resonance", results.parent, quick=True, jobs=1)
+    assert models_run == [("rans",)] and all(r["status"] == "ok" for r in rows_of(results).values())

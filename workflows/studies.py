@@ -26,7 +26,7 @@ import os
 import sys
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -201,9 +201,9 @@ def _study_record(name: str, quick: bool) -> Path | None:
 def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None,
               threads: int | None = None, rans_ranks: int = 1) -> Path | None:
     """Run (or resume) a study into `out`; returns the report's HTML path (None on an MPI rank other than 0,
-    which leaves results.json and the report to rank 0). A case whose rows, with the keys of now (`row_key`),
-    are finished in `out` or (a full study) in its record RECORD/<name>.json is not run again; a full study adds
-    each finished case's rows to the record."""
+    which leaves results.json and the report to rank 0). A row with the key of now (`row_key`) finished in `out`
+    or (a full study) in its record RECORD/<name>.json is not run again: a case runs only the models it lacks
+    such a row of. A full study adds each finished case's rows to the record."""
     study = study_cases(name, quick)
     out.mkdir(parents=True, exist_ok=True)
     results = out / "results.json"
@@ -216,7 +216,9 @@ def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None
         for k, r in found.items():
             if k in expected and r.get("key") == expected[k] and rows.get(k, {}).get("status") != "ok":
                 rows[k] = r
-    todo = [t for t in tasks if not all(rows.get(k, {}).get("status") == "ok" for k in t.ids().values())]
+    # a case runs the models it lacks a finished row of (the SPH of a case whose RANS failed is not run again)
+    todo = [replace(t, models=missing) for t in tasks
+            if (missing := tuple(m for m, k in t.ids().items() if rows.get(k, {}).get("status") != "ok"))]
 
     def keep(new: list[dict]) -> None:
         for r in new:
