@@ -6,8 +6,11 @@ study's own stages and caches (a rerun with the same inputs does no work):
                                       N-period analysis window (12: t = 138 s), K of every period from 28 s
   sph-variant DP KEY=VALUE ...        the coupled SPH chamber of `make run` at DP with scene overrides
                                       (e.g. physics.viscosity=artificial physics.alpha=0.01 resolution.h_factor=1.3)
+  rans-flume T FLUME                  the RANS chamber at the study mesh (10 cells per H, level 0) with its inlet
+                                      FLUME wavelengths from the wall, the window by the study's rule for that
+                                      flume: eta_in's height per period, K against the separated incident wave
 
-All at T = 7 s against the quick far field of `make run` (far field dp = 0.2 m); H = 2 m unless given.
+All at T = 7 s against the quick far field of `make run` (far field dp = 0.2 m) unless given; H = 2 m unless given.
 Run from the repository root: .venv/bin/python tools/chamber_k_diagnostics.py rans-long 10 0 20
 """
 from __future__ import annotations
@@ -21,11 +24,13 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from workflows.analysis import fit_harmonics  # noqa: E402
-from workflows.chamber import foam_case_config  # noqa: E402
+from foam_cases.owc_chamber import DEFAULT_NUMERICS  # noqa: E402
+from workflows.analysis import fit_harmonics, group_velocity, separate_mansard_funke  # noqa: E402
+from workflows.chamber import chamber_geometry, foam_case_config  # noqa: E402
 from workflows.coupled import run_far_field_stage, run_stages  # noqa: E402
 from workflows.owc_rans import run_owc_rans  # noqa: E402
-from workflows.owc_study import _incident, _sph_series, chamber_metrics, coupled_chamber_scene, period_fits  # noqa: E402
+from workflows.owc_study import (SETTLE_PERIODS, _incident, _sph_series, chamber_metrics, coupled_chamber_scene,  # noqa: E402
+                                 period_fits)
 from workflows.studies import QUICK  # noqa: E402
 
 OUT = Path("runs/diagnostics")
@@ -94,14 +99,39 @@ def sph_variant(dp: float, overrides: list[str]) -> None:
         + f"; {st.sph_summary['wall_time_s']:.0f} s")
 
 
+def rans_flume(period: float, flume_wavelengths: float, height: float = 2.0, analysis_periods: int = 4) -> None:
+    """Where the chamber's reflection is back at the inlet before the window ends (2 L at every period), what the
+    inlet sends back reaches the chamber; a flume long enough that it is not shows the chamber without it."""
+    g = chamber_geometry(period, flume_wavelengths=flume_wavelengths)
+    cg = float(group_velocity(period, g.depth))
+    t0 = 2 * period + g.x_front_outer / cg + SETTLE_PERIODS * period  # owc_study.ChamberSpec.window's rule
+    window = (t0, t0 + analysis_periods * period)
+    case = foam_case_config(g, height, period, cells_per_height=10.0, mesh_level=0, end_periods=(window[1] + 0.5) / period,
+                            numerics=replace(DEFAULT_NUMERICS, ranks=1))
+    r = run_owc_rans(case, progress=False)
+    inside = fit_harmonics(r.t, r.eta_in, period, window=window)
+    sep = separate_mansard_funke(r.t, [np.nan_to_num(e) for e in r.eta_reflection], r.x_reflection, g.depth, period,
+                                 window=window)
+    per = [fit_harmonics(r.t, r.eta_in, period, window=(t0 + i * period, t0 + (i + 1) * period)).height
+           for i in range(analysis_periods)]
+    print(f"RANS T = {period:g} s, inlet {flume_wavelengths:g} L ({g.x_front_outer:.1f} m) from the wall ({r.cells} cells, "
+          f"{r.wall_time_s:.0f} s): reflection first back at the inlet at {2 * g.x_front_outer / cg:.1f} s, window "
+          f"{window[0]:.1f}-{window[1]:.1f} s; eta_in height {inside.height:.3f} m, per period {np.round(per, 3).tolist()}, "
+          f"mean level {inside.mean:+.3f} m; separated incident {sep.H_incident:.3f} m, reflection {sep.Kr:.2f}, "
+          f"K separated {inside.height / sep.H_incident:.3f}")
+
+
 def main(argv: list[str]) -> None:
-    if not argv or argv[0] not in ("rans-long", "sph-long", "sph-variant"):
+    commands = ("rans-long", "sph-long", "sph-variant", "rans-flume")
+    if not argv or argv[0] not in commands:
         raise SystemExit(__doc__)
     cmd, args = argv[0], argv[1:]
     if cmd == "rans-long":
         rans_long(float(args[0]), int(args[1]), float(args[2]), *(float(a) for a in args[3:4]))
     elif cmd == "sph-long":
         sph_long(float(args[0]))
+    elif cmd == "rans-flume":
+        rans_flume(float(args[0]), float(args[1]))
     else:
         sph_variant(float(args[0]), args[1:])
 
