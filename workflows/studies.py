@@ -23,7 +23,6 @@ from __future__ import annotations
 import fcntl
 import json
 import os
-import sys
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, replace
@@ -112,6 +111,10 @@ class _Task:
     record: Path | None         # the study's record, where its finished rows go too
     commit: str                 # the checkout's, when the study started (as the keys' code digests)
 
+    @property
+    def case_dir(self) -> Path:
+        return _case_dir(self.out, self.spec)
+
     def ids(self) -> dict[str, str]:
         """model -> the row's identity in a sweep (`_key`: its model and spec)."""
         return {m: _key({"model": m, "spec": asdict(self.spec)}) for m in self.models}
@@ -121,32 +124,27 @@ def _case_rows(task: _Task, models: tuple[str, ...]) -> list[dict[str, Any]]:
     """run_case's rows of `models`, or a failed row per model with its reason (the sweep carries on). A RANS
     chamber that fails does not take the SPH row with it: run_case runs the SPH first, so its stages are cached
     and give its row again."""
-    case_dir = _case_dir(task.out, task.spec)
     try:
-        return run_case(task.spec, case_dir, progress=False, threads=task.threads, models=models,
+        return run_case(task.spec, task.case_dir, progress=False, threads=task.threads, models=models,
                         rans_ranks=task.rans_ranks)
-    except OWCRansError:
+    except OWCRansError as exc:
         if "rans" in models and len(models) > 1:
-            failed = _failed_rows(task, ("rans",))
-            return _case_rows(task, tuple(m for m in models if m != "rans")) + failed
-        return _failed_rows(task, models)
-    except Exception:
-        return _failed_rows(task, models)
+            return _case_rows(task, tuple(m for m in models if m != "rans")) + _failed_rows(task, ("rans",), exc)
+        return _failed_rows(task, models, exc)
+    except Exception as exc:
+        return _failed_rows(task, models, exc)
 
 
-def _failed_rows(task: _Task, models: tuple[str, ...]) -> list[dict[str, Any]]:
-    """A row per model for the exception being handled."""
-    exc = sys.exc_info()[1]
+def _failed_rows(task: _Task, models: tuple[str, ...], exc: Exception) -> list[dict[str, Any]]:
+    trace = "".join(traceback.format_exception(exc, limit=3))
     return [{"model": m, "T": task.spec.period, "H": task.spec.height, "dp": task.spec.dp, "status": f"failed: {exc}",
-             "traceback": traceback.format_exc(limit=3), "spec": asdict(task.spec),
-             "run_dir": str(_case_dir(task.out, task.spec))} for m in models]
+             "traceback": trace, "spec": asdict(task.spec), "run_dir": str(task.case_dir)} for m in models]
 
 
 def _run_one(task: _Task) -> list[dict[str, Any]]:
-    case_dir = _case_dir(task.out, task.spec)
     rows = [{**r, "key": task.keys[r["model"]], "commit": task.commit} for r in _case_rows(task, task.models)]
-    case_dir.mkdir(parents=True, exist_ok=True)
-    write_json(case_dir / ROWS_FILE, {"cases": rows})
+    task.case_dir.mkdir(parents=True, exist_ok=True)
+    write_json(task.case_dir / ROWS_FILE, {"cases": rows})
     if task.record is not None:
         _add_to_record(task.record, [r for r in rows if r.get("status") == "ok"])
     return rows
