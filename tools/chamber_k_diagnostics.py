@@ -12,7 +12,8 @@ study's own stages and caches (a rerun with the same inputs does no work):
                                       eta_in's height per period, K against the separated incident wave
   phase-reference T                   the full resonance study's recorded rows at T (run folders on this machine):
                                       the incident wave's phase at the wall from the far field and from the
-                                      model's own gauges (carried there with the linear k), and phi per period
+                                      model's own gauges (carried there with the linear k), phi per period and
+                                      the two references' difference per period
 
 All at T = 7 s against the quick far field of `make run` (far field dp = 0.2 m) unless given; H = 2 m unless given.
 Run from the repository root: .venv/bin/python tools/chamber_k_diagnostics.py rans-long 10 0 20
@@ -151,10 +152,16 @@ def phase_reference(period: float) -> None:
         n = round((w[1] - w[0]) / period)
         lags = [round(phase_lag_from_fits(a, b), 1) for a, b in
                 zip(period_fits(ti, ei, period, w[0], n), period_fits(t, eta_in, period, w[0], n))]
+        gaps = []
+        for i in range(n):
+            wi = (w[0] + i * period, w[0] + (i + 1) * period)
+            sep_i = separate_mansard_funke(t, [np.nan_to_num(e) for e in refl], xr, g.depth, period, window=wi)
+            far_i = float(np.degrees(fit_harmonics(ti, ei, period, window=wi).phases[0]))
+            gaps.append(round((sep_i.incident_phase_deg_at(g.x_front_outer) - far_i + 180.0) % 360.0 - 180.0, 1))
         print(f"T = {period:g} s {r['model']}: incident phase at the wall {far:.1f} deg (far field), "
               f"{sep.incident_phase_deg_at(g.x_front_outer):.1f} deg (separated); phi_deg {r['phi_deg']:.1f}, "
               f"phi_deg_separated {r['phi_deg_separated']:.1f}; phi per period "
-              f"{lags}")
+              f"{lags}; separated less far field per period {gaps}")
 
 
 def main(argv: list[str]) -> None:
