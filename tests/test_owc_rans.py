@@ -107,6 +107,7 @@ def test_standalone_scene_is_the_generated_one_and_passes_sph_check(tmp_path, sp
 @pytest.mark.parametrize("change, match", [
     (dict(cells_per_height=2.0), r"cells_per_height = 2\.0 is not valid"),
     (dict(mesh_level=-1), r"mesh_level = -1 is not valid"),
+    (dict(inlet_height=-1.0), r"inlet_height = -1\.0 is not valid: expected a finite number > 0"),
     (dict(theory="Airy"), r"theory = 'Airy' is not valid"),
     (dict(free_decay=3.0), r"free_decay = 3\.0 is not valid"),
     (dict(sample_interval=0.5), r"sample_interval = 0\.5 is not valid: expected <= T/50"),
@@ -183,6 +184,11 @@ def test_case_dictionaries(tmp_path):
     inlet = ParsedParameterFile(str(tmp_path / "waves" / "constant" / "waveProperties"))["inlet"]
     assert inlet["waveModel"] == "StokesII" and inlet["waveHeight"] == H and inlet["activeAbsorption"]
     assert waves.cells == case.mesh().cells
+    # another inlet height changes the wave the inlet makes, not the mesh
+    lower = foam_case_config(geometry(), H, T, inlet_height=0.9 * H)
+    build_case(lower, tmp_path / "lower")
+    inlet = ParsedParameterFile(str(tmp_path / "lower" / "constant" / "waveProperties"))["inlet"]
+    assert inlet["waveHeight"] == pytest.approx(0.9 * H) and lower.mesh() == foam_case_config(geometry(), H, T).mesh()
 
 
 # ---- tiny real runs ------------------------------------------------------------------------------

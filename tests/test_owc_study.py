@@ -14,10 +14,12 @@ from __future__ import annotations
 import json
 import math
 
+import h5py
 import numpy as np
 import pytest
 
 from workflows.analysis import group_velocity, wavelength
+from workflows import owc_study
 from workflows.chamber import chamber_geometry
 from workflows.far_field_scene import plan
 from workflows.owc_study import (ChamberSpec, REFLECTION_LEAD_PERIODS, coupled_chamber_scene, rans_case,
@@ -77,6 +79,41 @@ def test_the_rans_incident_wave_is_the_sph_far_field_moved_to_the_long_flume_wal
     assert rans_ff.flume.end_time >= spec.rans_window()[1]
     assert rans_ff.flume.wave == sph_ff.flume.wave and rans_ff.flume.mesh_spec.dx == sph_ff.flume.mesh_spec.dx
     assert rans_ff.flume.mesh_spec.dz == sph_ff.flume.mesh_spec.dz
+
+
+def test_the_rans_inlet_is_calibrated_to_the_height_its_far_field_had_at_the_wall(monkeypatch, tmp_path):
+    """In the long flume the far field runs at H, then at H^2 / (its height at the wall in the RANS window), on the
+    same mesh and wave theory; the chamber's inlet makes that wave on the mesh of H. At 2 L (the SPH's frame) or
+    with the calibration off, the inlet makes H."""
+    spec = spec_with(FULL, period=7.0)
+    window = spec.rans_window()
+    runs: list[dict] = []
+
+    def far_field(scene: dict, out, progress):
+        runs.append(scene)
+        t = np.arange(0.0, spec.rans_end_time, spec.period / 50)
+        height = 2.2 if len(runs) == 1 else 2.0  # the first at H grows to 2.2 m at the wall
+        path = tmp_path / f"coupling{len(runs)}.h5"
+        with h5py.File(path, "w") as f:
+            f["t"] = t
+            f.create_group("gauges/incident_front")["eta"] = 0.5 * height * np.cos(2 * np.pi * t / spec.period)
+        return path
+
+    monkeypatch.setattr(owc_study, "run_far_field", far_field)
+    path, inlet = owc_study._rans_incident(spec, tmp_path, progress=False)
+    assert inlet == pytest.approx(2.0 * 2.0 / 2.2) and path.name == "coupling2.h5" and window[1] < spec.rans_end_time
+    nominal, calibrated = plan(runs[0]), plan(runs[1])
+    assert nominal.flume.wave.height == 2.0 and calibrated.flume.wave.height == pytest.approx(inlet)
+    assert calibrated.flume.wave.theory == nominal.flume.wave.theory
+    assert calibrated.flume.mesh_spec.dx == pytest.approx(nominal.flume.mesh_spec.dx)
+    assert calibrated.flume.mesh_spec.dz == pytest.approx(nominal.flume.mesh_spec.dz)
+    assert calibrated.flume.gauges == nominal.flume.gauges and calibrated.name != nominal.name
+    case, plain = rans_case(spec, inlet_height=inlet), rans_case(spec)
+    assert case.inlet_height == pytest.approx(inlet) and plain.inlet_height is None
+    assert case.mesh() == plain.mesh() and case.theory == plain.theory
+    runs.clear()
+    assert owc_study._rans_incident(spec_with(spec, rans_calibrate_inlet=False), tmp_path, False)[1] == 2.0
+    assert len(runs) == 1
 
 
 @pytest.mark.slow

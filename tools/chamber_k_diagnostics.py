@@ -144,7 +144,8 @@ def phase_reference(period: float) -> None:
         else:
             g, rs = spec.rans_chamber(), read_series(Path(r["run_dir"]))
             t, eta_in, refl, xr = rs.t, rs.eta_in, list(rs.eta_reflection), list(rs.x_reflection)
-            coupling = _case_dir(REPO_ROOT / "runs" / "studies" / "resonance", spec) / "rans_far_field" / "coupling.h5"
+            far_field = "rans_far_field" if r.get("inlet_height", spec.height) == spec.height else "rans_far_field_inlet"
+            coupling = _case_dir(REPO_ROOT / "runs" / "studies" / "resonance", spec) / far_field / "coupling.h5"
         w = tuple(r["window"])
         sep = separate_mansard_funke(t, [np.nan_to_num(e) for e in refl], xr, g.depth, period, window=w)
         ti, ei = _incident(coupling)

@@ -64,6 +64,8 @@ class ChamberSpec:
     far_field_dp: float = 0.1           # the far field's mesh rule (10 cells per H)
     # inlet to the RANS front wall (wavelengths); None: the shortest whose inlet the chamber's reflection misses
     rans_flume_wavelengths: float | None = None
+    # in a RANS flume longer than the SPH's: the inlet's height set so that the incident wave at the wall is H
+    rans_calibrate_inlet: bool = True
     geometry: dict[str, float] = field(default_factory=dict)  # chamber_geometry keywords
 
     def chamber(self) -> ChamberGeometry:
@@ -244,35 +246,53 @@ def _incident(coupling: Path) -> tuple[np.ndarray, np.ndarray]:
         return f["t"][()], f["gauges"]["incident_front"]["eta"][()]
 
 
-def rans_case(spec: ChamberSpec, ranks: int = 1) -> ChamberCase:
+def rans_case(spec: ChamberSpec, ranks: int = 1, inlet_height: float | None = None) -> ChamberCase:
     """The RANS chamber of `spec`: its long flume (`ChamberSpec.rans_chamber`), run to the end of its own window,
     with its incident-only far field's cells per wavelength where those are more than the chamber's own 60: the
     far field's rule for a steep wave to keep its height over the flume (122 / 82 / 62 per L at T = 4 / 5 / 6 s;
-    at T = 5 s the RANS K went from 0.379 at 60 per L to 0.402)."""
+    at T = 5 s the RANS K went from 0.379 at 60 per L to 0.402). An `inlet_height` (`_rans_incident`) changes only
+    the wave the inlet makes: the mesh and the wave theory stay those of H."""
     cells_per_wavelength = max(ChamberCase.cells_per_wavelength,
                                far_field_plan(rans_far_field_scene(spec)).cells_per_wavelength)
     return foam_case_config(spec.rans_chamber(), spec.height, spec.period, cells_per_height=spec.rans_cells_per_height,
                             cells_per_wavelength=cells_per_wavelength, mesh_level=spec.rans_mesh_level,
+                            inlet_height=None if inlet_height == spec.height else inlet_height,
                             end_periods=spec.rans_end_time / spec.period, ramp_periods=RAMP_PERIODS,
                             numerics=replace(DEFAULT_NUMERICS, time_scheme=spec.rans_time_scheme, ranks=ranks))
 
 
-def rans_far_field_scene(spec: ChamberSpec) -> dict:
+def rans_far_field_scene(spec: ChamberSpec, inlet_height: float | None = None) -> dict:
     """The incident-only far field of the RANS chamber: the SPH's far field (the same wave, mesh rule and checks)
-    sampled at the long flume's front-wall face and run to the RANS chamber's end."""
+    sampled at the long flume's front-wall face and run to the RANS chamber's end. With an `inlet_height` other
+    than H its inlet makes that wave on the mesh, and with the wave theory, of H."""
     ff = copy.deepcopy(coupled_chamber_scene(spec)["far_field"])
     ff["scene"] = {"type": "far_field", "name": f"owc_rans_incident_H{spec.height:g}_T{spec.period:g}"}
     ff["flume"]["gauges"] = {"incident_front": spec.rans_chamber().x_front_outer}
     ff["time"] = {"end": spec.rans_end_time}
+    if inlet_height is not None and inlet_height != spec.height:
+        nominal = far_field_plan(ff)
+        ff["scene"]["name"] += f"_inlet{inlet_height:.4g}"
+        ff["wave"].update(height=inlet_height, theory=nominal.flume.wave.theory)
+        ff["mesh"] = {"cells_per_height": nominal.cells_per_height * inlet_height / spec.height,
+                      "cells_per_wavelength": nominal.cells_per_wavelength}
     return ff
 
 
-def _rans_incident(spec: ChamberSpec, out_dir: Path, progress: bool) -> Path:
-    """The coupling.h5 of the RANS chamber's incident-only far field: the SPH's own where the RANS flume is the
-    SPH's frame (same wall, same end), else `rans_far_field_scene`'s."""
+def _rans_incident(spec: ChamberSpec, out_dir: Path, progress: bool) -> tuple[Path, float]:
+    """The coupling.h5 of the RANS chamber's incident-only far field, and the height its inlet makes. Where the
+    RANS flume is the SPH's frame (same wall, same end) both are the SPH's. In a longer flume interFoam's wave
+    grows on the way (T = 4 / 5 / 7 s, 6 / 7 / 8 L: 2.240 / 2.264 / 2.167 m at the wall for 2 m), so with
+    `rans_calibrate_inlet` the inlet's height is scaled once by H over the height the far field had at the wall
+    in the RANS window, and the far field is run again at it (T = 7 s: inlet 1.846 m gave 2.009 m at the wall,
+    separated from the chamber run's gauges)."""
     if spec.rans_flume() == FLUME_WAVELENGTHS:
-        return run_far_field_stage(coupled_chamber_scene(spec), out_dir / "coupled", progress)[1]
-    return run_far_field(rans_far_field_scene(spec), out_dir / "rans_far_field", progress)
+        return run_far_field_stage(coupled_chamber_scene(spec), out_dir / "coupled", progress)[1], spec.height
+    nominal = run_far_field(rans_far_field_scene(spec), out_dir / "rans_far_field", progress)
+    if not spec.rans_calibrate_inlet:
+        return nominal, spec.height
+    at_wall = fit_harmonics(*_incident(nominal), spec.period, window=spec.rans_window()).height
+    inlet = spec.height * spec.height / at_wall
+    return run_far_field(rans_far_field_scene(spec, inlet), out_dir / "rans_far_field_inlet", progress), inlet
 
 
 def run_case(spec: ChamberSpec, out_dir: Path, progress: bool = True, threads: int | None = None,
@@ -295,8 +315,9 @@ def run_case(spec: ChamberSpec, out_dir: Path, progress: bool = True, threads: i
                      **chamber_metrics(s, t_inc, eta_inc, spec.period, g, spec.window())})
     if "rans" in models:
         g = spec.rans_chamber()
-        t_inc, eta_inc = _incident(_rans_incident(spec, out_dir, progress))
-        case = rans_case(spec, rans_ranks)
+        incident, inlet_height = _rans_incident(spec, out_dir, progress)
+        t_inc, eta_inc = _incident(incident)
+        case = rans_case(spec, rans_ranks, inlet_height)
         r = run_owc_rans(case, progress=progress)
         s = ModelSeries(t=r.t, eta_in=r.eta_in, eta_out=r.eta_out, eta_reflection=list(r.eta_reflection),
                         x_reflection=list(r.x_reflection), force_front=r.force_front, force_back=r.force_back,
@@ -305,6 +326,7 @@ def run_case(spec: ChamberSpec, out_dir: Path, progress: bool = True, threads: i
                      "mesh_level": spec.rans_mesh_level,
                      "time_scheme": spec.rans_time_scheme,
                      "cells_per_height": spec.rans_cells_per_height, "flume_wavelengths": spec.rans_flume(),
+                     "inlet_height": inlet_height,
                      "status": "ok", "wall_time_s": r.wall_time_s,
                      "run_dir": str(r.run_dir), **chamber_metrics(s, t_inc, eta_inc, spec.period, g, spec.rans_window())})
     for row in rows:

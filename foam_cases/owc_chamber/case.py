@@ -138,7 +138,7 @@ def _write_inlet(case: Path, cfg: ChamberCase) -> None:
     inlet = d["inlet"]
     if cfg.free_decay is None:
         inlet["waveModel"] = cfg.theory
-        inlet["waveHeight"] = cfg.height
+        inlet["waveHeight"] = cfg.height if cfg.inlet_height is None else cfg.inlet_height
         inlet["wavePeriod"] = cfg.period
         inlet["rampTime"] = cfg.ramp_periods * cfg.period
     else:

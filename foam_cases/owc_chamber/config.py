@@ -97,6 +97,7 @@ class ChamberCase(ChamberShape):
     sample_interval: float | None = None   # default T/50
     ramp_periods: float = 2.0
     theory: str = "StokesII"
+    inlet_height: float | None = None      # the wave the inlet makes, where not `height` (which sizes the mesh)
     # free decay: no waves, the inlet only absorbs, the chamber level starts displaced by this (m)
     free_decay: float | None = None
     numerics: Numerics = field(default=DEFAULT_NUMERICS)
@@ -167,7 +168,7 @@ def check_case(cfg: ChamberCase) -> None:
     for key in ("height", "period", "depth", "chamber_length", "wall_thickness", "draft", "wall_top", "x_back",
                 "cells_per_height", "cells_per_wavelength", "air_above", "end_periods"):
         _positive(cfg, key)
-    for key in ("dx_near", "sample_interval"):
+    for key in ("dx_near", "sample_interval", "inlet_height"):
         if getattr(cfg, key) is not None:
             _positive(cfg, key)
     if isinstance(cfg.mesh_level, bool) or not isinstance(cfg.mesh_level, int) or cfg.mesh_level < 0:
