@@ -18,7 +18,7 @@ import numpy as np
 
 __all__ = ["plot_convergence", "plot_cost_error", "plot_force_peaks", "plot_snapshot", "plot_sweep", "plot_timeseries", "write_report"]
 
-COLUMNS = ("model", "variant", "T", "H", "dp", "cells", "K", "K_zero_crossing", "K_separated", "K_period_spread",
+COLUMNS = ("model", "variant", "T", "H", "inlet_height", "H_incident_far_field", "dp", "cells", "K", "K_zero_crossing", "K_separated", "K_period_spread",
            "phi_deg", "phi_deg_separated", "phi_out_in_deg", "reflection", "force_front_max_N_per_m", "force_back_max_N_per_m",
            "overtopping_m3_per_m", "particle_steps", "wall_time_s", "status")
 
