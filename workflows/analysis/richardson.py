@@ -16,7 +16,7 @@ def richardson(h: Sequence[float], q: Sequence[float]) -> dict[str, Any]:
     with 0.5 <= p <= 4 (solved exactly by bisection on p for any spacing) and the extrapolation q1 - q0 is at
     most twice the change the three points show, |q3 - q1|; otherwise the finest value. (Three points close
     together, as dp = 0.30 / 0.27 / 0.25 m, fit p = 0.93 to the chamber's K and put K(0) at 0.65, 0.80 below
-    the finest, where dp = 0.2 and 0.15 m measured 1.30.)"""
+    the finest, where dp = 0.2 and 0.15 m measured 1.32 and 1.19: bench/accuracy.json.)"""
     pts = sorted(zip(h, q))[:3]
     finest = {"value": pts[0][1], "method": "finest", "order": None}
     if len(pts) < 3:
