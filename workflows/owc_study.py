@@ -283,8 +283,8 @@ def _rans_incident(spec: ChamberSpec, out_dir: Path, progress: bool) -> tuple[Pa
     RANS flume is the SPH's frame (same wall, same end) both are the SPH's. In a longer flume interFoam's wave
     grows on the way (T = 4 / 5 / 7 s, 6 / 7 / 8 L: 2.240 / 2.264 / 2.167 m at the wall for 2 m), so with
     `rans_calibrate_inlet` the inlet's height is scaled once by H over the height the far field had at the wall
-    in the RANS window, and the far field is run again at it (T = 7 s: inlet 1.846 m gave 2.009 m at the wall,
-    separated from the chamber run's gauges)."""
+    in the RANS window, and the far field is run again at it (T = 5 / 7 s: inlet 1.767 / 1.846 m gave 2.071 /
+    2.058 m at the wall, against the SPH's 2.049 / 2.021 m)."""
     if spec.rans_flume() == FLUME_WAVELENGTHS:
         return run_far_field_stage(coupled_chamber_scene(spec), out_dir / "coupled", progress)[1], spec.height
     nominal = run_far_field(rans_far_field_scene(spec), out_dir / "rans_far_field", progress)
