@@ -163,10 +163,15 @@ def test_a_record_only_study_runs_no_case_and_reports_what_the_record_has(sweep,
     with pytest.raises(KeyboardInterrupt):
         studies.run_study("resonance", tmp_path / "first", jobs=1)
     calls.write_text("")
+    record = tmp_path / "record" / "resonance.json"
+    data = json.loads(record.read_text())
+    data["cases"].reverse()  # rows recorded in another order, as sessions add them
+    record.write_text(json.dumps(data))
     out = tmp_path / "assessed"
     studies.run_study("resonance", out, jobs=1, record_only=True)
     assert periods_run(calls) == []
-    assert set(rows_of(out / "results.json")) == {(m, T) for T in periods[:2] for m in ("sph", "rans")}
+    cases = json.loads((out / "results.json").read_text())["cases"]
+    assert [(r["T"], r["model"]) for r in cases] == [(T, m) for T in periods[:2] for m in ("sph", "rans")]
 
 
 def test_a_failed_row_here_gives_way_to_the_records_finished_one(sweep, monkeypatch, tmp_path):

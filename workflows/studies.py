@@ -226,10 +226,13 @@ def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None
     if record_only:
         todo = []
 
+    def in_study_order() -> list[dict]:
+        return [rows[k] for k in expected if k in rows] + [r for k, r in rows.items() if k not in expected]
+
     def keep(new: list[dict]) -> None:
         for r in new:
             rows[_key(r)] = r
-        write_json(results, {"study": name, "quick": quick, "cases": list(rows.values())})
+        write_json(results, {"study": name, "quick": quick, "cases": in_study_order()})
 
     comm = _mpi_world()
     if comm is not None and comm.Get_size() > 1:
@@ -251,7 +254,7 @@ def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None
                     keep(done.result())
     if not todo:
         keep([])  # results.json from the case folders alone (an array job's tasks, a sweep stopped before its end)
-    return report(study, out, list(rows.values()))
+    return report(study, out, in_study_order())
 
 
 def _linear_geometry(spec: ChamberSpec) -> dict[str, float]:
