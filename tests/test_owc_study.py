@@ -82,8 +82,8 @@ def test_the_rans_incident_wave_is_the_sph_far_field_moved_to_the_long_flume_wal
 
 
 def test_the_rans_inlet_is_calibrated_to_the_height_its_far_field_had_at_the_wall(monkeypatch, tmp_path):
-    """In the long flume the far field runs at H, then at H^2 / (its height at the wall in the RANS window), on the
-    same mesh and wave theory; the chamber's inlet makes that wave on the mesh of H. At 2 L (the SPH's frame) or
+    """In the long flume the far field runs at H, then at H^2 / (its height at the wall in the RANS window), with the
+    same cell sizes and wave theory; the chamber's inlet makes that wave on the mesh of H. At 2 L (the SPH's frame) or
     with the calibration off, the inlet makes H."""
     spec = spec_with(FULL, period=7.0)
     window = spec.rans_window()

@@ -132,7 +132,7 @@ def phase_reference(period: float) -> None:
     from workflows.owc_rans import read_series
     from workflows.owc_study import spec_with
     from workflows import REPO_ROOT
-    from workflows.analysis import phase_lag_from_fits
+    from workflows.analysis import phase_lag_from_fits, wrap_phase_deg
     from workflows.studies import FULL, RECORD, _case_dir
     spec = spec_with(FULL, period=period)
     for r in [r for r in json.loads((RECORD / "resonance.json").read_text())["cases"] if r["T"] == period]:
@@ -151,14 +151,13 @@ def phase_reference(period: float) -> None:
         ti, ei = _incident(coupling)
         far = float(np.degrees(fit_harmonics(ti, ei, period, window=w).phases[0]))
         n = round((w[1] - w[0]) / period)
-        lags = [round(phase_lag_from_fits(a, b), 1) for a, b in
-                zip(period_fits(ti, ei, period, w[0], n), period_fits(t, eta_in, period, w[0], n))]
+        far_fits = period_fits(ti, ei, period, w[0], n)
+        lags = [round(phase_lag_from_fits(a, b), 1) for a, b in zip(far_fits, period_fits(t, eta_in, period, w[0], n))]
         gaps = []
-        for i in range(n):
-            wi = (w[0] + i * period, w[0] + (i + 1) * period)
-            sep_i = separate_mansard_funke(t, [np.nan_to_num(e) for e in refl], xr, g.depth, period, window=wi)
-            far_i = float(np.degrees(fit_harmonics(ti, ei, period, window=wi).phases[0]))
-            gaps.append(round((sep_i.incident_phase_deg_at(g.x_front_outer) - far_i + 180.0) % 360.0 - 180.0, 1))
+        for f in far_fits:
+            sep_i = separate_mansard_funke(t, [np.nan_to_num(e) for e in refl], xr, g.depth, period, window=f.window)
+            gaps.append(round(float(wrap_phase_deg(sep_i.incident_phase_deg_at(g.x_front_outer)
+                                                   - np.degrees(f.phases[0]))), 1))
         print(f"T = {period:g} s {r['model']}: incident phase at the wall {far:.1f} deg (far field), "
               f"{sep.incident_phase_deg_at(g.x_front_outer):.1f} deg (separated); phi_deg {r['phi_deg']:.1f}, "
               f"phi_deg_separated {r['phi_deg_separated']:.1f}; phi per period "
