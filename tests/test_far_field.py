@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import copy
+import json
 import os
 import re
 from pathlib import Path
@@ -13,7 +14,8 @@ from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile
 
 from coupling.coupling_file import SCHEMA, read_coupling
 from foam_cases.wave_flume import build_case, choose_theory, stokes_wavenumber, wavelength, wavenumber
-from workflows.far_field import DEFAULT_SCENE, FarFieldError, SceneError, load_scene, run_far_field, validate_scene
+from workflows.far_field import (DEFAULT_SCENE, FarFieldError, SceneError, SolverStopped, load_scene, run_far_field,
+                                 validate_scene)
 from workflows.far_field_scene import plan
 from workflows.toolchain import ToolchainError
 
@@ -216,7 +218,9 @@ def test_solver_that_does_not_reach_the_end_time_is_an_error(tmp_path, script, m
     from workflows.far_field import _run_solver
     with pytest.raises(FarFieldError, match=match) as err:
         _run_solver(["bash", "-c", script], tmp_path, dict(os.environ), end_time=10.0, progress=False)
-    assert "the run is not used and nothing is cached; last 20 lines of" in str(err.value)
+    assert "nothing is cached; last 20 lines of" in str(err.value)
+    # only a kill or an interrupt leaves a run to continue; a diverged or short one is not
+    assert isinstance(err.value, SolverStopped) == ("kill -TERM" in script)
 
 
 def test_solver_that_reaches_the_end_time_is_accepted(tmp_path):
@@ -234,46 +238,22 @@ def test_log_tail_folds_the_stack_trace(tmp_path):
     assert tail[17:] == ["#0  Foam::frame0() at ??:?", "#1  Foam::frame1() at ??:?", "(10 more stack frames)"]
 
 
-def _tiny_run_with(monkeypatch, tmp_path, control: dict | None = None, kill_after_first_step: bool = False):
-    """run_far_field on the tiny scene with the case's controlDict changed after it is built, or with
-    interFoam sent SIGTERM once it has logged its first time step; returns the FarFieldError."""
-    import signal
-    import subprocess
-    import threading
-    import time
-
+def _tiny_run_with(monkeypatch, tmp_path, control: dict):
+    """run_far_field on the tiny scene with the case's controlDict changed after it is built; returns the
+    FarFieldError."""
     from workflows import far_field
 
     monkeypatch.setenv("OWC_CACHE_DIR", str(tmp_path / "cache"))
-    if control:
-        real_build = far_field.build_case
+    real_build = far_field.build_case
 
-        def build(flume, case):
-            layout = real_build(flume, case)
-            d = ParsedParameterFile(str(case / "system" / "controlDict"))
-            for key, value in control.items():
-                d[key] = value
-            d.writeFile()
-            return layout
-        monkeypatch.setattr(far_field, "build_case", build)
-    if kill_after_first_step:
-        real_popen = subprocess.Popen
-
-        def popen(args, **kw):
-            proc = real_popen(args, **kw)
-            if args[0] == "interFoam":
-                log = Path(kw["cwd"]) / "log.interFoam"
-
-                def kill_when_running():
-                    deadline = time.monotonic() + 60
-                    while proc.poll() is None and time.monotonic() < deadline:
-                        if log.is_file() and log.read_bytes().count(b"\nTime = ") >= 3:
-                            proc.send_signal(signal.SIGTERM)
-                            return
-                        time.sleep(0.05)
-                threading.Thread(target=kill_when_running, daemon=True).start()
-            return proc
-        monkeypatch.setattr(far_field.subprocess, "Popen", popen)
+    def build(flume, case):
+        layout = real_build(flume, case)
+        d = ParsedParameterFile(str(case / "system" / "controlDict"))
+        for key, value in control.items():
+            d[key] = value
+        d.writeFile()
+        return layout
+    monkeypatch.setattr(far_field, "build_case", build)
     out = tmp_path / "out"
     with pytest.raises(FarFieldError) as err:
         run_far_field(load_scene(TINY), out, progress=False)
@@ -282,6 +262,7 @@ def _tiny_run_with(monkeypatch, tmp_path, control: dict | None = None, kill_afte
     assert not list((tmp_path / "cache").glob("**/run.json"))
     failed = list((tmp_path / "cache").glob("far_field-*.failed"))
     assert len(failed) == 1 and (failed[0] / "case" / "log.interFoam").is_file()
+    assert not list((tmp_path / "cache").glob("*.tmp-*"))
     msg = str(err.value)
     assert f"last 20 lines of {failed[0] / 'case' / 'log.interFoam'}:" in msg
     return msg
@@ -297,11 +278,62 @@ def test_diverging_interfoam_is_reported_with_its_log_and_not_cached(monkeypatch
     assert "Courant Number mean:" in msg and "Foam::sigFpe::sigHandler" in msg
 
 
-@pytest.mark.slow
-def test_interfoam_killed_mid_run_is_reported_and_not_cached(monkeypatch, tmp_path):
-    msg = _tiny_run_with(monkeypatch, tmp_path, kill_after_first_step=True)
+def _stopped(err: pytest.ExceptionInfo, cache: Path, out: Path) -> tuple[Path, float | None]:
+    """The folder a stopped run left to continue, and the time the error says it continues from."""
+    msg = str(err.value)
     assert re.search(r"interFoam was stopped by SIGTERM at t = [\d.e-]+ s of 24 s \(killed or interrupted", msg), msg
-    assert "Time = " in msg
+    assert "Time = " in msg  # the log's last lines
+    # never a coupling file, never a cache entry that a later run would take as finished, nothing failed
+    assert not out.exists() or not any(out.iterdir())
+    assert not list(cache.glob("**/run.json")) and not list(cache.glob("*.failed"))
+    [left] = cache.glob("far_field-*.tmp-*")
+    m = re.search(rf"{re.escape(str(left))} (?:continues from t = ([\d.]+) s when the same run is asked for again|"
+                  r"had written no restart point: the same run asked for again starts afresh)", msg)
+    assert m, msg
+    return left, float(m[1]) if m[1] else None
+
+
+@pytest.mark.slow
+def test_interfoam_killed_before_a_restart_point_starts_again(monkeypatch, tmp_path, stop_interfoam):
+    monkeypatch.setenv("OWC_CACHE_DIR", str(tmp_path / "cache"))
+    stop_interfoam(after_restart_point=False)
+    out = tmp_path / "out"
+    with pytest.raises(FarFieldError) as err:
+        run_far_field(load_scene(TINY), out, progress=False)
+    left, restart = _stopped(err, tmp_path / "cache", out)
+    assert restart is None
+    run_far_field(load_scene(TINY), out, progress=False)
+    [run] = (tmp_path / "cache").glob("far_field-*/run.json")
+    assert json.loads(run.read_text())["restarts"] == 0 and not left.exists()
+
+
+@pytest.mark.slow
+def test_interfoam_killed_mid_run_continues_from_its_restart_point(tiny_run, monkeypatch, tmp_path, stop_interfoam):
+    """A far field stopped part way (a killed job, the end of a session) continues from its last restart point:
+    the coupling file is the unbroken run's."""
+    monkeypatch.setenv("OWC_CACHE_DIR", str(tmp_path / "cache"))
+    stopped_at = stop_interfoam(after_restart_point=True)
+    out = tmp_path / "out"
+    with pytest.raises(FarFieldError) as err:
+        run_far_field(load_scene(TINY), out, progress=False)
+    left, restart = _stopped(err, tmp_path / "cache", out)
+    assert restart is not None and 0.0 < restart < stopped_at[0] < 24.0
+    resumed = read_coupling(run_far_field(load_scene(TINY), out, progress=False))
+    run_dir = Path(resumed.metadata["source_case"])
+    assert run_dir.name == left.name.split(".tmp-", 1)[0] and json.loads((run_dir / "run.json").read_text())["restarts"] == 1
+    assert (run_dir / "case" / "log.interFoam.1").is_file()
+    unbroken = read_coupling(tiny_run[1])
+    assert np.allclose(resumed.t, unbroken.t, rtol=0, atol=1e-9)
+    # The continued run starts from the stopped one's state: 5e-8 m at the first sample after the restart point,
+    # 4e-6 m at the next (CrankNicolson's old-time alpha flux is not among the fields OpenFOAM writes). Later
+    # it parts from the unbroken run as any run does whose time steps change by a rounding: interFoam rounds the
+    # steps to land on the sample and write times, and one rounding the other way moves this coarse flume's
+    # eta by up to 0.026 m over the run (measured: the unbroken run writing its fields at 1.2 s or at 24 s only).
+    after = np.flatnonzero(resumed.t > restart + 1e-9)[:4]
+    assert np.max(np.abs(resumed.eta[after] - unbroken.eta[after])) < 1e-5
+    assert np.max(np.abs(resumed.eta - unbroken.eta)) < 0.05
+    assert resumed.numbers["incident_height_first_harmonic"] == pytest.approx(
+        unbroken.numbers["incident_height_first_harmonic"], rel=0.01)
 
 
 @pytest.mark.slow

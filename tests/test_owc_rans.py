@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import subprocess
 import tomllib
@@ -342,3 +343,28 @@ def test_function_object_files_drop_a_short_last_row_and_a_restart_keeps_the_lat
     (flux / "0" / "surfaceFieldValue.dat").write_text("# Time sum(alphaPhi0.water)\n")
     with pytest.raises(FoamOutputError, match="no surfaceFieldValue samples"):
         read_surface_value(tmp_path, "overtopping")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_a_stopped_chamber_continues_from_its_restart_point(waves, tmp_path, monkeypatch, stop_interfoam, ranks):
+    """A chamber run killed part way (a killed job, the end of a session) continues from its last restart point,
+    on one rank or decomposed; the series is the unbroken run's."""
+    monkeypatch.setenv("OWC_CACHE_DIR", str(tmp_path / "cache"))
+    tiny = {**TINY, "numerics": dataclasses.replace(TINY["numerics"], ranks=ranks)}
+    case = foam_case_config(geometry(), H, T, end_periods=5, ramp_periods=1, **tiny)
+    stopped_at = stop_interfoam(after_restart_point=True)
+    with pytest.raises(owc_rans.OWCRansError, match=r"(?s)interFoam.* was stopped (by SIGTERM )?at t = .* last 20 lines"
+                                                    r".* continues from t = [\d.]+ s when the same run is asked for again"):
+        run_owc_rans(case, progress=False)
+    [left] = (tmp_path / "cache").glob("owc_rans-*.tmp-*")
+    assert not list((tmp_path / "cache").glob("*.failed")) and not list((tmp_path / "cache").glob("**/series.h5"))
+    resumed = run_owc_rans(case, progress=False)
+    run = json.loads((resumed.run_dir / "run.json").read_text())
+    assert resumed.run_dir.name == left.name.split(".tmp-", 1)[0] and run["restarts"] == 1 and stopped_at
+    assert np.allclose(resumed.t, waves.t, rtol=0, atol=1e-9)
+    # the unbroken one-rank run's, to the decomposition's and the time steps' roundings (see test_far_field);
+    # measured: 0.8 / 0.9 / 0.8 / 0.15 % of eta_in / eta_out / front and back wall forces, on one rank or two
+    for series in ("eta_in", "eta_out", "force_front", "force_back"):
+        a, b = getattr(resumed, series), getattr(waves, series)
+        assert np.max(np.abs(a - b)) < 0.02 * np.max(np.abs(b)), series

@@ -12,6 +12,7 @@ import os
 import re
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -22,6 +23,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
+from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile
 from tqdm import tqdm
 
 from coupling.checks import check_records, run_checks
@@ -32,6 +34,7 @@ from foam_cases.wave_flume.case import TEMPLATE
 
 from . import REPO_ROOT
 from .far_field_scene import FarFieldPlan, SceneError, plan
+from .run_lock import RUN_LOCK, hold_run_lock
 from .toolchain import OpenFOAM, find_mpi, find_openfoam
 
 __all__ = ["FarFieldError", "SceneError", "run_far_field", "validate", "validate_scene"]
@@ -42,6 +45,11 @@ RUN_FORMAT = 1  # bump when the run folder's layout changes, so old cache entrie
 
 class FarFieldError(RuntimeError):
     """The far-field run failed, or its output failed a check the scene does not accept."""
+
+
+class SolverStopped(FarFieldError):
+    """The solver was killed or interrupted (not diverged): its run folder continues from its last restart
+    point when the same run is asked for again."""
 
 
 def validate_scene(scene: dict) -> None:
@@ -150,7 +158,13 @@ def _solver_failure(args: list[str], rc: int, p: SolverProgress, end_time: float
             what = (f"{name} diverged {at}: it stopped on a floating-point exception ({sig}){courant}; "
                     "reduce numerics.max_co or refine the mesh")
         else:
-            what = f"{name} was stopped by {sig} {at} (killed or interrupted before the end time)"
+            return SolverStopped(f"{name} was stopped by {sig} {at} (killed or interrupted before the end time); "
+                                 f"nothing is cached; last {LOG_TAIL_LINES} lines of {log}:\n{log_tail(log)}")
+    elif rc != 0 and mpi and not exploded and b"FOAM FATAL" not in log.read_bytes():
+        # Open MPI's mpirun passes a SIGTERM or SIGINT on to the ranks and exits with 1
+        return SolverStopped(f"{name} was stopped {at} (mpirun exit {rc}, no OpenFOAM error: killed or interrupted "
+                             f"before the end time); nothing is cached; last {LOG_TAIL_LINES} lines of {log}:\n"
+                             f"{log_tail(log)}")
     elif rc != 0:
         what = f"{' '.join(args)} failed (exit {rc}) {at}{courant}" + (": the solution diverged" if exploded else "")
     elif exploded:
@@ -164,14 +178,16 @@ def _solver_failure(args: list[str], rc: int, p: SolverProgress, end_time: float
                          f"of {log}:\n{log_tail(log)}")
 
 
-def _run_solver(args: list[str], case: Path, env: dict[str, str], end_time: float, progress: bool) -> float:
+def _run_solver(args: list[str], case: Path, env: dict[str, str], end_time: float, progress: bool,
+                hold_fds: tuple[int, ...] = ()) -> float:
     """Run the solver with its log in the case, a progress bar on simulated time; returns wall seconds.
-    A solver that diverges, is killed or interrupted, or stops before end_time raises FarFieldError."""
+    A solver that diverges, is killed or interrupted (SolverStopped), or stops before end_time raises
+    FarFieldError. The solver inherits `hold_fds` (its run folder's lock)."""
     log = case / "log.interFoam"
     start = time.monotonic()
     with open(log, "wb") as out, tqdm(total=round(end_time, 6), unit="s", desc="interFoam",
                                       disable=not _show_progress(progress), leave=False) as bar:
-        proc = subprocess.Popen(args, cwd=case, env=env, stdout=out, stderr=subprocess.STDOUT)
+        proc = subprocess.Popen(args, cwd=case, env=env, stdout=out, stderr=subprocess.STDOUT, pass_fds=hold_fds)
         state = SolverProgress()
         try:
             while proc.poll() is None:
@@ -187,8 +203,12 @@ def _run_solver(args: list[str], case: Path, env: dict[str, str], end_time: floa
                                         f"file, nothing cached); last {LOG_TAIL_LINES} lines of {log}:\n{log_tail(log)}")
         except BaseException:  # Ctrl-C or an error here: the solver must not run on unattended
             if proc.poll() is None:
-                proc.kill()
-                proc.wait()
+                proc.terminate()  # not a kill first: it may be writing a restart point
+                try:
+                    proc.wait(timeout=10)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+                    proc.wait()
             raise
     _scan_log(log, state)
     failure = _solver_failure(args, proc.returncode, state, end_time, log)
@@ -206,21 +226,22 @@ def _utility(foam: OpenFOAM, env: dict[str, str], args: list[str], case: Path) -
         raise FarFieldError(f"{args[0]} failed (exit {result.returncode}) in {case}; log {log}:\n" + "\n".join(tail))
 
 
-def run_interfoam(foam: OpenFOAM, case: Path, end_time: float, ranks: int, progress: bool) -> float:
+def run_interfoam(foam: OpenFOAM, case: Path, end_time: float, ranks: int, progress: bool,
+                  restart: bool = False, hold_fds: tuple[int, ...] = ()) -> float:
     """blockMesh, topoSet when the case has a topoSetDict, setFields, decomposePar when ranks > 1, then
-    interFoam to end_time, in a built case; returns the solver's wall seconds. A failing utility or a diverging
-    solver raises FarFieldError."""
+    interFoam to end_time, in a built case (`restart`: only interFoam, from the case's latest time, as
+    `continue_from` set it up); returns the solver's wall seconds. A failing utility or a diverging solver raises
+    FarFieldError."""
     env = dict(foam.env, PWD=str(case))  # OpenFOAM warns on every message when PWD is not the case
-    _utility(foam, env, ["blockMesh"], case)
-    if (case / "system" / "topoSetDict").is_file():
-        _utility(foam, env, ["topoSet"], case)
-    _utility(foam, env, ["setFields"], case)
-    if ranks > 1:
-        _utility(foam, env, ["decomposePar", "-force"], case)
-        solver = find_mpi().command(ranks, ["interFoam", "-parallel"])
-    else:
-        solver = ["interFoam"]
-    return _run_solver(solver, case, env, end_time, progress)
+    if not restart:
+        _utility(foam, env, ["blockMesh"], case)
+        if (case / "system" / "topoSetDict").is_file():
+            _utility(foam, env, ["topoSet"], case)
+        _utility(foam, env, ["setFields"], case)
+        if ranks > 1:
+            _utility(foam, env, ["decomposePar", "-force"], case)
+    solver = find_mpi().command(ranks, ["interFoam", "-parallel"]) if ranks > 1 else ["interFoam"]
+    return _run_solver(solver, case, env, end_time, progress, hold_fds)
 
 
 def not_used(log: Path) -> str:
@@ -250,13 +271,151 @@ def _check_output(case: Path) -> None:
     refuse_non_finite(col.t, {"U": col.u, "alpha.water": col.alpha}, "the coupling column", log, FarFieldError)
 
 
-@contextmanager
-def kept_as_failed(tmp: Path, run_dir: Path, error: type[Exception]) -> Iterator[None]:
-    """An interFoam run in `tmp` that fails (a FarFieldError or `error`, or Ctrl-C: nothing of it may look
-    finished) is moved to <run_dir>.failed, replacing an older one, for its log; the error, as `error`, names
-    that folder."""
+# A run writes its fields about this many times, each on one of its sample times: stopped part way (killed,
+# Ctrl-C, the end of a session), it continues from the latest. interFoam rounds its time steps to land on the next
+# write time as on the next sample time, so a run with them and one without take steps a rounding apart: the same
+# run to that rounding (the tiny far field's eta within 0.026 m of its 2 m wave over 24 s, tests/test_far_field.py).
+RESTART_POINTS = 20
+_CLOCK_TIME = re.compile(rb"ClockTime = ([\d.eE+-]+) s")
+
+
+def write_restart_points(case: Path, end_time: float, sample_interval: float) -> None:
+    """Fields every whole number of sample intervals, about RESTART_POINTS times over the run (in place of the
+    builder's one write at the end), the latest only, in binary: a run continued from one starts from the fields
+    the stopped one had."""
+    d = ParsedParameterFile(str(case / "system" / "controlDict"))
+    d["writeControl"] = "adjustableRunTime"
+    d["writeInterval"] = max(1, round(end_time / RESTART_POINTS / sample_interval)) * sample_interval
+    d["writeFormat"] = "binary"
+    d["writePrecision"] = 17  # the text beside the fields too: the wave model's still-water depth, for one
+    d["purgeWrite"] = 1
+    d.writeFile()
+
+
+def _is_time(name: str) -> bool:
     try:
-        yield
+        return float(name) >= 0.0
+    except ValueError:
+        return False
+
+
+def restart_time(case: Path) -> float | None:
+    """The latest time after 0 that the run in `case` wrote its fields at (a decomposed run: its first
+    processor's), or None."""
+    root = case / "processor0" if (case / "processor0").is_dir() else case
+    times = [float(d.name) for d in root.glob("*") if d.is_dir() and _is_time(d.name) and (d / "uniform").is_dir()]
+    latest = max(times, default=0.0)
+    return latest if latest > 0.0 else None
+
+
+def _rows_until(path: Path, t: float) -> None:
+    """Keep the header and the whole rows of a function object's file up to time `t`."""
+    kept, width = [], None
+    for line in path.read_text(errors="replace").splitlines(keepends=True):
+        if line.startswith("#"):
+            kept.append(line)
+            continue
+        values = line.replace("(", " ").replace(")", " ").split()
+        try:
+            time_ = float(values[0])
+        except (ValueError, IndexError):
+            continue
+        width = width or len(values)
+        if len(values) == width and line.endswith("\n") and time_ <= t + 1e-9 * max(t, 1.0):
+            kept.append(line)
+    path.write_text("".join(kept))
+
+
+def continue_from(case: Path, t: float) -> float:
+    """Set `case` up to continue from its fields at `t`: interFoam starts from its latest time; the earlier log is
+    kept as log.interFoam.<n>; what the function objects wrote after `t` is dropped, as the solver writes it again
+    (the readers join the start-time folders, the later one winning a repeated time). Returns the solver's wall
+    seconds in the stopped runs so far (each log's last ClockTime)."""
+    d = ParsedParameterFile(str(case / "system" / "controlDict"))
+    d["startFrom"] = "latestTime"
+    d.writeFile()
+    # interFoam makes its face fluxes divergence-free when it starts (a pcorr solve): from a restart point that
+    # moves the fluxes it wrote (the tiny far field's largest Courant number 0.12040 for 0.12001); no iterations
+    # keep them
+    solution = ParsedParameterFile(str(case / "system" / "fvSolution"))
+    for name in ("pcorr", "pcorrFinal"):
+        solution["solvers"][name] = {**solution["solvers"][name], "maxIter": 0}
+    solution.writeFile()
+    log = case / "log.interFoam"
+    if log.is_file():
+        log.rename(case / f"log.interFoam.{len(list(case.glob('log.interFoam.*'))) + 1}")
+    for folder in (case / "postProcessing").glob("*/*"):
+        if not (folder.is_dir() and _is_time(folder.name)):
+            continue
+        if float(folder.name) >= t - 1e-9 * max(t, 1.0):
+            shutil.rmtree(folder)  # a segment started at or after t: written again (OpenFOAM would not overwrite)
+        else:
+            for f in folder.iterdir():
+                _rows_until(f, t)
+    wall = 0.0
+    for earlier in case.glob("log.interFoam.*"):
+        with open(earlier, "rb") as f:
+            f.seek(max(0, earlier.stat().st_size - 65536))
+            found = _CLOCK_TIME.findall(f.read())
+        wall += float(found[-1]) if found else 0.0
+    return wall
+
+
+@dataclass
+class RunFolder:
+    """The temporary folder an interFoam run of the cache works in, locked while this process works in it."""
+    tmp: Path
+    lock: int | None
+    restart: float | None     # the time a stopped run left behind continues from; None for a new run
+    earlier_wall_s: float     # the solver's wall seconds in the stopped runs before this one
+
+    @property
+    def hold_fds(self) -> tuple[int, ...]:
+        return () if self.lock is None else (self.lock,)
+
+
+def _left_behind(run_dir: Path) -> RunFolder | None:
+    """The first temporary folder of this same run (its name is the digest of all the run is made from) that no
+    process holds and that has a restart point, locked; the others nobody holds are removed."""
+    found = None
+    for tmp in sorted(run_dir.parent.glob(f"{run_dir.name}.tmp-*")):
+        fd = hold_run_lock(tmp)
+        if fd is None:
+            continue
+        if not tmp.is_dir():  # its owner renamed it into the cache before letting go of the lock
+            os.close(fd)
+            continue
+        t = restart_time(tmp / "case") if found is None else None
+        if t is not None:
+            found = RunFolder(tmp, fd, t, continue_from(tmp / "case", t))
+            continue
+        shutil.rmtree(tmp, ignore_errors=True)
+        os.close(fd)
+    return found
+
+
+@contextmanager
+def interfoam_folder(run_dir: Path, error: type[Exception]) -> Iterator[RunFolder]:
+    """The folder to run `run_dir`'s case in: one a stopped run of it left behind, set up to continue (restart
+    set), or a new one. The caller builds the case in <tmp>/case when restart is None, runs it, and renames the
+    folder to `run_dir` when complete. Stopped (SolverStopped, Ctrl-C): the folder is kept, to continue, and the
+    error, as `error`, says from when. Failed otherwise (diverged, stopped early, unreadable output): moved to
+    <run_dir>.failed, replacing an older one, for its log; the error, as `error`, names that folder."""
+    folder = _left_behind(run_dir)
+    if folder is None:
+        tmp = run_dir.with_name(f"{run_dir.name}.tmp-{socket.gethostname()}-{os.getpid()}-{time.time_ns()}")
+        tmp.mkdir()
+        folder = RunFolder(tmp, hold_run_lock(tmp), None, 0.0)
+    tmp = folder.tmp
+    try:
+        yield folder
+    except (SolverStopped, KeyboardInterrupt) as exc:
+        if isinstance(exc, KeyboardInterrupt):
+            raise
+        t = restart_time(tmp / "case")
+        then = (f"{tmp} continues from t = {t:g} s when the same run is asked for again" if t is not None else
+                f"{tmp} had written no restart point: the same run asked for again starts afresh")
+        raise error(f"{exc}\n{then}") from None
     except BaseException as exc:
         failed = run_dir.with_name(f"{run_dir.name}.failed")
         shutil.rmtree(failed, ignore_errors=True)
@@ -267,38 +426,47 @@ def kept_as_failed(tmp: Path, run_dir: Path, error: type[Exception]) -> Iterator
         if isinstance(exc, (FarFieldError, error)):
             raise error(str(exc).replace(str(tmp), str(failed))) from None
         raise
+    finally:
+        if folder.lock is not None:
+            os.close(folder.lock)
+
+
+def cache_finished(folder: RunFolder, run_dir: Path) -> None:
+    """Into the cache, holding the lock (nobody adopts a folder on its way there)."""
+    for proc_dir in (folder.tmp / "case").glob("processor*"):
+        shutil.rmtree(proc_dir)  # the master wrote the function objects' output; the fields are not needed
+    try:
+        folder.tmp.rename(run_dir)
+    except OSError:  # another process completed the same run first: use theirs
+        shutil.rmtree(folder.tmp)
+    else:
+        (run_dir / RUN_LOCK).unlink(missing_ok=True)
 
 
 def simulate(p: FarFieldPlan, foam: OpenFOAM, progress: bool) -> Path:
     """The run folder for `p`: from the cache, or built and run into a temporary name then renamed.
 
-    Only a run that reached its end time with finite output is renamed into the cache (with run.json). A
-    failed one (diverged, killed, stopped early) is left as far_field-<hash>.failed, its log named in
+    Only a run that reached its end time with finite output is renamed into the cache (with run.json). One
+    killed or interrupted part way continues from its last restart point the next time (`interfoam_folder`); a
+    failed one (diverged, stopped early, unreadable output) is left as far_field-<hash>.failed, its log named in
     the FarFieldError, and the next call runs it afresh."""
     run_dir = cache_root() / f"far_field-{case_hash(p, foam)}"
     if (run_dir / "run.json").is_file():
         return run_dir
     run_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = run_dir.with_name(f"{run_dir.name}.tmp-{os.getpid()}")
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir()
-    case = tmp / "case"
-    build_case(p.flume, case)
     ranks = p.flume.numerics.ranks
-    with kept_as_failed(tmp, run_dir, FarFieldError):
-        wall = run_interfoam(foam, case, p.flume.end_time, ranks, progress)
+    with interfoam_folder(run_dir, FarFieldError) as folder:
+        case = folder.tmp / "case"
+        if folder.restart is None:
+            write_restart_points(case, p.flume.end_time, build_case(p.flume, case).sample_interval)
+        wall = run_interfoam(foam, case, p.flume.end_time, ranks, progress, folder.restart is not None,
+                             folder.hold_fds)
         _check_output(case)
-    cells = p.flume.mesh().cells
-    (tmp / "run.json").write_text(json.dumps({
-        "wall_time_s": wall, "cells": cells, "ranks": ranks, "openfoam_version": foam.version,
-        "end_time": p.flume.end_time, "flume": asdict(p.flume)}, indent=1, default=str))
-    if ranks > 1:
-        for proc_dir in case.glob("processor*"):
-            shutil.rmtree(proc_dir)  # the probes were written by the master; the fields are not needed
-    try:
-        tmp.rename(run_dir)
-    except OSError:  # another process completed the same run first: use theirs
-        shutil.rmtree(tmp)
+        (folder.tmp / "run.json").write_text(json.dumps({
+            "wall_time_s": folder.earlier_wall_s + wall, "cells": p.flume.mesh().cells, "ranks": ranks,
+            "openfoam_version": foam.version, "end_time": p.flume.end_time, "flume": asdict(p.flume),
+            "restarts": len(list(case.glob("log.interFoam.*")))}, indent=1, default=str))
+        cache_finished(folder, run_dir)
     return run_dir
 
 

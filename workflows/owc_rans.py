@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import shutil
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -23,7 +21,8 @@ from coupling.foam_output import read_gauges
 from foam_cases.owc_chamber import (FORCE_PATCHES, OVERTOPPING_FUNCTION, ChamberCase, ChamberLayout, build_case,
                                     check_case, read_forces, read_surface_value)
 
-from .far_field import cache_root, kept_as_failed, not_used, refuse_non_finite, run_interfoam
+from .far_field import (cache_finished, cache_root, interfoam_folder, not_used, refuse_non_finite, run_interfoam,
+                        write_restart_points)
 from .provenance import code_digest
 from .toolchain import OpenFOAM, find_openfoam
 
@@ -103,36 +102,33 @@ def _write_series(path: Path, arrays: dict[str, np.ndarray], layout: ChamberLayo
 def simulate(case: ChamberCase, foam: OpenFOAM, progress: bool) -> Path:
     """The run folder for `case`: from the cache, or built and run under a temporary name then renamed.
 
-    Only a run that reached its end time with finite output is cached. A failed one (diverged, killed, stopped
+    Only a run that reached its end time with finite output is cached. One killed or interrupted part way
+    continues from its last restart point the next time (`interfoam_folder`); a failed one (diverged, stopped
     early, unreadable output) is left as owc_rans-<hash>.failed, its log named in the OWCRansError, and the next
     call runs it afresh."""
     run_dir = cache_root() / f"owc_rans-{case_hash(case, foam)}"
     if (run_dir / SERIES_FILE).is_file():
         return run_dir
     run_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = run_dir.with_name(f"{run_dir.name}.tmp-{os.getpid()}")
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir()
-    case_dir = tmp / "case"
-    layout = build_case(case, case_dir)
-    with kept_as_failed(tmp, run_dir, OWCRansError):
-        wall = run_interfoam(foam, case_dir, case.end_time, case.numerics.ranks, progress)
+    with interfoam_folder(run_dir, OWCRansError) as folder:
+        case_dir = folder.tmp / "case"
+        if folder.restart is None:
+            write_restart_points(case_dir, case.end_time, build_case(case, case_dir).sample_interval)
+        layout = ChamberLayout.load(case_dir)
+        wall = folder.earlier_wall_s + run_interfoam(foam, case_dir, case.end_time, case.numerics.ranks, progress,
+                                                     folder.restart is not None, folder.hold_fds)
         log = case_dir / "log.interFoam"
         try:
             arrays = _read_case(case_dir, layout)
         except (OSError, ValueError) as exc:  # FoamOutputError is a ValueError
             raise OWCRansError(f"interFoam's chamber output cannot be read: {exc}; {not_used(log)}") from None
         refuse_non_finite(arrays["t"], arrays, "the chamber", log, OWCRansError)
-    for proc_dir in case_dir.glob("processor*"):
-        shutil.rmtree(proc_dir)  # the master wrote the probes and forces; the fields are not needed
-    run = {"wall_time_s": wall, "cells": layout.cells, "ranks": case.numerics.ranks,
-           "openfoam_version": foam.version, "end_time": case.end_time, "case": asdict(case)}
-    (tmp / "run.json").write_text(json.dumps(run, indent=1, default=str))
-    _write_series(tmp / SERIES_FILE, arrays, layout, run)
-    try:
-        tmp.rename(run_dir)
-    except OSError:  # another process completed the same run first: use theirs
-        shutil.rmtree(tmp)
+        run = {"wall_time_s": wall, "cells": layout.cells, "ranks": case.numerics.ranks,
+               "openfoam_version": foam.version, "end_time": case.end_time, "case": asdict(case),
+               "restarts": len(list(case_dir.glob("log.interFoam.*")))}
+        (folder.tmp / "run.json").write_text(json.dumps(run, indent=1, default=str))
+        _write_series(folder.tmp / SERIES_FILE, arrays, layout, run)
+        cache_finished(folder, run_dir)
     return run_dir
 
 

@@ -1,7 +1,6 @@
 """The SPH stage: run the `sph` executable on a scene and read its summary."""
 from __future__ import annotations
 
-import fcntl
 import hashlib
 import json
 import os
@@ -17,6 +16,7 @@ from typing import Any
 
 import tomli_w
 
+from .run_lock import RUN_LOCK, hold_run_lock
 from .toolchain import ToolchainError, find_mpi, find_sph
 
 
@@ -157,28 +157,9 @@ def resume_run(out: Path, inputs: dict[str, Any]) -> tuple[SphResult | None, boo
 SPH_RUN_FORMAT = 1  # bump when a cached SPH run folder's layout changes
 
 
-RUN_LOCK = ".running"  # in a cached run's temporary folder: locked while a process (workflow or solver) runs it
-
-
 def interrupted(summary: dict) -> bool:
     """Whether a run stopped before its end (a signal, --max-steps) and can continue from its checkpoint."""
     return str(summary.get("status", "")).startswith("interrupted")
-
-
-def _lock(folder: Path) -> int | None:
-    """An open descriptor holding `folder`'s run lock; None when another process holds it, when the folder is
-    gone, or when the file system has no flock (then nothing is ever adopted: a stopped run starts again). The
-    solver (or mpirun) inherits it, so the lock lasts while the workflow or its solver is alive."""
-    try:
-        fd = os.open(folder / RUN_LOCK, os.O_RDWR | os.O_CREAT, 0o644)
-    except FileNotFoundError:
-        return None
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:  # BlockingIOError: held; ENOSYS, EOPNOTSUPP, ENOLCK: no locks on this file system
-        os.close(fd)
-        return None
-    return fd
 
 
 def _left_behind(run_dir: Path) -> tuple[Path, int] | None:
@@ -187,7 +168,7 @@ def _left_behind(run_dir: Path) -> tuple[Path, int] | None:
     with a checkpoint is returned with its lock, to continue; the others are removed."""
     found = None
     for tmp in sorted(run_dir.parent.glob(f"{run_dir.name}.tmp-*")):
-        fd = _lock(tmp)
+        fd = hold_run_lock(tmp)
         if fd is None:
             continue
         summary = tmp / "summary.json"
@@ -236,7 +217,7 @@ def run_sph_cached(scene: dict, inputs: dict[str, tuple[Path, str]] | None = Non
         stamp = f"{socket.gethostname()}-{os.getpid()}-{time.time_ns()}"
         new = run_dir.with_name(f"{run_dir.name}.new-{stamp}")
         new.mkdir()
-        lock = _lock(new)
+        lock = hold_run_lock(new)
         try:
             for name, (path, _) in (inputs or {}).items():
                 shutil.copyfile(path, new / name)

@@ -1,0 +1,27 @@
+"""A cached run's temporary folder is locked while a process (the workflow or the solver it started) works in it,
+so that a folder nobody holds is one a stopped run left behind: the next run of the same stage may continue it."""
+from __future__ import annotations
+
+import fcntl
+import os
+from pathlib import Path
+
+__all__ = ["RUN_LOCK", "hold_run_lock"]
+
+RUN_LOCK = ".running"
+
+
+def hold_run_lock(folder: Path) -> int | None:
+    """An open descriptor holding `folder`'s run lock; None when another process holds it, when the folder is
+    gone, or when the file system has no flock (then nothing is ever adopted: a stopped run starts again). Pass it
+    to the solver (pass_fds), so the lock lasts while the workflow or its solver is alive."""
+    try:
+        fd = os.open(folder / RUN_LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+    except FileNotFoundError:
+        return None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:  # BlockingIOError: held; ENOSYS, EOPNOTSUPP, ENOLCK: no locks on this file system
+        os.close(fd)
+        return None
+    return fd
