@@ -12,7 +12,6 @@ import os
 import re
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -34,7 +33,7 @@ from foam_cases.wave_flume.case import TEMPLATE
 
 from . import REPO_ROOT
 from .far_field_scene import FarFieldPlan, SceneError, plan
-from .run_lock import RUN_LOCK, hold_run_lock
+from .run_lock import RUN_LOCK, hold_run_lock, new_run_folder
 from .toolchain import OpenFOAM, find_mpi, find_openfoam
 
 __all__ = ["FarFieldError", "SceneError", "run_far_field", "validate", "validate_scene"]
@@ -403,9 +402,7 @@ def interfoam_folder(run_dir: Path, error: type[Exception]) -> Iterator[RunFolde
     <run_dir>.failed, replacing an older one, for its log; the error, as `error`, names that folder."""
     folder = _left_behind(run_dir)
     if folder is None:
-        tmp = run_dir.with_name(f"{run_dir.name}.tmp-{socket.gethostname()}-{os.getpid()}-{time.time_ns()}")
-        tmp.mkdir()
-        folder = RunFolder(tmp, hold_run_lock(tmp), None, 0.0)
+        folder = RunFolder(*new_run_folder(run_dir), None, 0.0)
     tmp = folder.tmp
     try:
         yield folder

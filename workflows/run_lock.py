@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import fcntl
 import os
+import shutil
+import socket
+import time
+from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["RUN_LOCK", "hold_run_lock"]
+__all__ = ["RUN_LOCK", "hold_run_lock", "new_run_folder"]
 
 RUN_LOCK = ".running"
 
@@ -25,3 +29,22 @@ def hold_run_lock(folder: Path) -> int | None:
         os.close(fd)
         return None
     return fd
+
+
+def new_run_folder(run_dir: Path, fill: Callable[[Path], None] = lambda folder: None) -> tuple[Path, int | None]:
+    """A new temporary folder for `run_dir`'s run, <run_dir>.tmp-<stamp>, and its held lock: made, locked and
+    filled (`fill`) under a name no other process looks at, so none adopts or removes it half made."""
+    stamp = f"{socket.gethostname()}-{os.getpid()}-{time.time_ns()}"
+    new = run_dir.with_name(f"{run_dir.name}.new-{stamp}")
+    new.mkdir()
+    lock = hold_run_lock(new)
+    try:
+        fill(new)
+    except BaseException:
+        if lock is not None:
+            os.close(lock)
+        shutil.rmtree(new, ignore_errors=True)
+        raise
+    tmp = run_dir.with_name(f"{run_dir.name}.tmp-{stamp}")
+    new.rename(tmp)
+    return tmp, lock

@@ -5,7 +5,6 @@ import hashlib
 import json
 import os
 import shutil
-import socket
 import subprocess
 import sys
 import time
@@ -16,7 +15,7 @@ from typing import Any
 
 import tomli_w
 
-from .run_lock import RUN_LOCK, hold_run_lock
+from .run_lock import RUN_LOCK, hold_run_lock, new_run_folder
 from .toolchain import ToolchainError, find_mpi, find_sph
 
 
@@ -213,22 +212,11 @@ def run_sph_cached(scene: dict, inputs: dict[str, tuple[Path, str]] | None = Non
     if left is not None:
         tmp, lock = left
     else:
-        # filled under a name no other process looks at, and locked, before it becomes a .tmp- folder
-        stamp = f"{socket.gethostname()}-{os.getpid()}-{time.time_ns()}"
-        new = run_dir.with_name(f"{run_dir.name}.new-{stamp}")
-        new.mkdir()
-        lock = hold_run_lock(new)
-        try:
+        def fill(folder: Path) -> None:
             for name, (path, _) in (inputs or {}).items():
-                shutil.copyfile(path, new / name)
-            (new / "scene.toml").write_text(text)
-        except BaseException:
-            if lock is not None:
-                os.close(lock)
-            shutil.rmtree(new, ignore_errors=True)
-            raise
-        tmp = run_dir.with_name(f"{run_dir.name}.tmp-{stamp}")
-        new.rename(tmp)
+                shutil.copyfile(path, folder / name)
+            (folder / "scene.toml").write_text(text)
+        tmp, lock = new_run_folder(run_dir, fill)
     try:
         result = run_sph(tmp / "scene.toml", tmp, threads=threads, extra_args=["--restart"] if left else [],
                          hold_fds=() if lock is None else (lock,))
