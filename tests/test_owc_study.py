@@ -131,6 +131,7 @@ def test_tiny_chamber_runs_both_models_and_reports(tiny_case, tmp_path):
         kp = r["K_per_period"]
         assert len(kp) == round(TINY.analysis_periods) and all(math.isfinite(k) for k in kp), r
         assert 0.9 * min(kp) <= r["K"] <= 1.1 * max(kp), r
+        assert len(r["phi_deg_per_period"]) == len(kp) and all(map(math.isfinite, r["phi_deg_per_period"])), r
         # the force peaks' distribution: one low-passed peak per wave of the window, the largest the window's
         for wall in ("front", "back"):
             per_wave = r[f"force_{wall}_per_wave_max_N_per_m"]
@@ -174,6 +175,28 @@ def test_the_acceptance_compares_phases_the_short_way_round():
     assert phase_difference_deg(174.6, -176.4) == pytest.approx(9.0)
     assert phase_difference_deg(10.0, 350.0) == pytest.approx(20.0)
     assert phase_difference_deg(0.0, 180.0) == pytest.approx(180.0)
+
+
+def test_the_acceptance_reads_each_difference_against_the_scatter_of_the_windows_periods():
+    from workflows.studies import phase_standard_error
+    from workflows.validate import window_noise
+    # periods either side of 180 deg are 10 deg apart, not 350: their phase scatters like 175 / 185
+    assert phase_standard_error([175.0, -175.0], 180.0) == pytest.approx(5.0)
+    assert phase_standard_error([175.0], 175.0) is None and phase_standard_error(None, 0.0) is None
+    sph = {"K": 1.20, "K_per_period": [1.18, 1.22, 1.18, 1.22], "phi_deg": -170.0,
+           "phi_deg_per_period": [-150.0, 170.0, -170.0, -170.0]}
+    rans = {"K": 1.00, "K_per_period": [1.01, 0.99, 1.01, 0.99], "phi_deg": 178.0,
+            "phi_deg_per_period": [178.0, 178.0, 178.0, 178.0]}
+    n = window_noise(sph, rans)
+    # K: standard errors 0.0115 and 0.0058, the difference 0.20 well outside twice their sum in quadrature
+    assert n["dK_noise"] == pytest.approx(2 * math.hypot(0.04 / math.sqrt(12), 0.02 / math.sqrt(12)))
+    assert n["dK_resolved"] is True
+    # phase: deviations +20 / -20 / 0 / 0 deg about -170 (SE 8.2 deg), the RANS steady: 12 deg apart is noise
+    assert n["dphi_deg_noise"] == pytest.approx(2 * math.sqrt(800 / 3) / 2)
+    assert n["dphi_deg_resolved"] is False
+    # a row recorded without per-period phases has no noise to read against
+    del rans["phi_deg_per_period"]
+    assert window_noise(sph, rans)["dphi_deg_noise"] is None and window_noise(sph, rans)["dphi_deg_resolved"] is None
 
 
 def test_convergence_reads_each_model_against_its_own_resolution():

@@ -171,12 +171,16 @@ def period_fits(t: np.ndarray, eta: np.ndarray, period: float, start: float, n: 
     return [fit_harmonics(t, eta, period, window=(t0, t0 + period)) for t0 in starts]
 
 
-def _k_per_period(s: ModelSeries, incident_t: np.ndarray, incident_eta: np.ndarray, period: float,
-                  window: tuple[float, float]) -> list[float]:
-    """K from the first-harmonic fit of each whole period of the (already whole-period) analysis window."""
+def _per_period(s: ModelSeries, incident_t: np.ndarray, incident_eta: np.ndarray, period: float,
+                window: tuple[float, float]) -> tuple[list[float], list[float]]:
+    """K and phi_deg from the first-harmonic fits of each whole period of the (already whole-period) analysis
+    window: the scatter a model's K and phase have over its own window, which a difference between models is read
+    against."""
     n = int(round((window[1] - window[0]) / period))
-    return [inside.height / inc.height for inside, inc in zip(period_fits(s.t, s.eta_in, period, window[0], n),
-                                                              period_fits(incident_t, incident_eta, period, window[0], n))]
+    pairs = list(zip(period_fits(s.t, s.eta_in, period, window[0], n),
+                     period_fits(incident_t, incident_eta, period, window[0], n)))
+    return ([inside.height / inc.height for inside, inc in pairs],
+            [phase_lag_from_fits(inc, inside) for inside, inc in pairs])
 
 
 def chamber_metrics(s: ModelSeries, incident_t: np.ndarray, incident_eta: np.ndarray, period: float,
@@ -191,7 +195,7 @@ def chamber_metrics(s: ModelSeries, incident_t: np.ndarray, incident_eta: np.nda
                                  period, window=inc.window)
     a_inc = float(inc.amplitudes[0])
     K = inside.height / inc.height
-    k_periods = _k_per_period(s, incident_t, incident_eta, period, inc.window)
+    k_periods, phi_periods = _per_period(s, incident_t, incident_eta, period, inc.window)
     # Wall-force peaks of the signal low-passed at 4/T (zero phase): the SPH wall force carries the weakly
     # compressible model's acoustic noise, several times the wave load; raw peaks are kept beside them.
     peaks: dict[str, Any] = {}
@@ -217,10 +221,11 @@ def chamber_metrics(s: ModelSeries, incident_t: np.ndarray, incident_eta: np.nda
     return {
         "K": K,
         "K_zero_crossing": zc_in.H_mean / zc_inc.H_mean,
-        # is the window steady? K of each whole period in it, and their spread relative to K
+        # is the window steady? K of each whole period in it (phi_deg too, below), their spread relative to K
         "K_per_period": k_periods,
         "K_period_spread": (max(k_periods) - min(k_periods)) / K,
         "phi_deg": phase_lag_from_fits(inc, inside),
+        "phi_deg_per_period": phi_periods,
         "phi_out_in_deg": phase_lag_from_fits(out, inside),
         "phi_out_in_well_conditioned": bool(out.amplitudes[0] >= ILL_CONDITIONED * a_inc),
         "eta_out_over_incident": float(out.amplitudes[0] / a_inc),

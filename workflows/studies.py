@@ -34,6 +34,7 @@ import numpy as np
 from foam_cases.owc_chamber import band_cell_height
 
 from . import REPO_ROOT
+from .analysis import wrap_phase_deg
 from .analysis.owc_matched_eigenfunctions import linear_chamber_response
 from .analysis.richardson import richardson
 from .coupled import write_json
@@ -44,8 +45,8 @@ from .report import (plot_convergence, plot_cost_error, plot_force_peaks, plot_s
                      write_report)
 from .toolchain import find_openfoam
 
-__all__ = ["RECORD", "STUDIES", "Study", "convergence", "row_key", "run_study", "slurm_script", "sph_sizes",
-           "standard_error", "study_cases"]
+__all__ = ["RECORD", "STUDIES", "Study", "convergence", "phase_standard_error", "row_key", "run_study", "slurm_script",
+           "sph_sizes", "standard_error", "study_cases"]
 
 # Study resolution: H/dp = 10 for the SPH (as the paper's finest), 10 cells per H for the RANS.
 FULL = ChamberSpec(dp=0.2, rans_cells_per_height=10.0, far_field_dp=0.1, analysis_periods=4.0)
@@ -309,6 +310,14 @@ def standard_error(values: list[float] | None) -> float | None:
     """The standard error of the mean of a K's per-period values (None with fewer than two)."""
     v = np.asarray(values or [], dtype=float)
     return float(np.std(v, ddof=1) / np.sqrt(v.size)) if v.size > 1 else None
+
+
+def phase_standard_error(values: list[float] | None, centre: float) -> float | None:
+    """The standard error (degrees) of a phase's per-period values, each taken the short way round from `centre`
+    (the whole window's phase), so that periods either side of ±180° do not count as 360° apart."""
+    if not values:
+        return None
+    return standard_error([float(wrap_phase_deg(v - centre)) for v in values])
 
 
 def _resolution(row: dict, h_key: str) -> float | None:

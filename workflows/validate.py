@@ -3,7 +3,9 @@ Not part of `make test` (which runs the short variants in tests/)."""
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -228,6 +230,23 @@ def phase_difference_deg(a: float, b: float) -> float:
     return abs(float(wrap_phase_deg(a - b)))
 
 
+def window_noise(s: dict, r: dict) -> dict[str, Any]:
+    """Not a criterion: how far apart the two models' K and phi_deg could be from the scatter of their windows'
+    periods alone (twice the combined standard error of each difference; None where a row has no per-period
+    values), and whether the difference is larger (resolved) or within it."""
+    from .studies import phase_standard_error, standard_error
+    se = {m: (standard_error(row.get("K_per_period")),
+              phase_standard_error(row.get("phi_deg_per_period"), row["phi_deg"])) for m, row in (("sph", s), ("rans", r))}
+    out: dict[str, Any] = {}
+    for i, (name, diff) in enumerate((("dK", abs(s["K"] - r["K"])),
+                                      ("dphi_deg", phase_difference_deg(s["phi_deg"], r["phi_deg"])))):
+        a, b = se["sph"][i], se["rans"][i]
+        noise = None if a is None or b is None else 2.0 * math.hypot(a, b)
+        out[f"{name}_noise"] = noise
+        out[f"{name}_resolved"] = None if noise is None else diff > noise
+    return out
+
+
 def validate_owc(out: Path, from_record: bool = False) -> bool:
     """The chamber acceptance at the study resolution: the resonance and resolution studies, then
     |K_SPH - K_RANS| <= max(0.10, 10 %) and |phi_SPH - phi_RANS| <= 15 deg at every T (phi_out_in too where
@@ -257,7 +276,7 @@ def validate_owc(out: Path, from_record: bool = False) -> bool:
         ok = dk <= max(0.10, 0.10 * r["K"]) and dphi <= 15 and (dphi_oi is None or dphi_oi <= 15)
         passed &= ok
         checks.append({"T": T, "K_sph": s["K"], "K_rans": r["K"], "dK": dk, "dphi_deg": dphi,
-                       "dphi_out_in_deg": dphi_oi, "passed": ok,
+                       "dphi_out_in_deg": dphi_oi, "passed": ok, **window_noise(s, r),
                        # for context, not a criterion: the lag behind each model's own separated incident wave
                        "dphi_separated_deg": phase_difference_deg(s["phi_deg_separated"], r["phi_deg_separated"])
                        if "phi_deg_separated" in s and "phi_deg_separated" in r else None})
