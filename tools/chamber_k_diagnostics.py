@@ -14,6 +14,8 @@ study's own stages and caches (a rerun with the same inputs does no work):
                                       the incident wave's phase at the wall from the far field and from the
                                       model's own gauges (carried there with the linear k), phi per period and
                                       the two references' difference per period
+  periods T                           the same rows: first-harmonic heights per period of the far field at the
+                                      wall, eta_in and eta_out, and the reflection of each single period
 
 All at T = 7 s against the quick far field of `make run` (far field dp = 0.2 m) unless given; H = 2 m unless given.
 Run from the repository root: .venv/bin/python tools/chamber_k_diagnostics.py rans-long 10 0 20
@@ -126,26 +128,32 @@ def rans_flume(period: float, flume_wavelengths: float, height: float = 2.0, ana
           f"K separated {inside.height / sep.H_incident:.3f}")
 
 
-def phase_reference(period: float) -> None:
-    """Why phi_deg and phi_deg_separated part: the two incident references' phases at the front wall's face."""
+def _recorded(period: float):
+    """Each model's row of the full resonance study's record at `period`, with its series from the run folders on
+    this machine: (row, geometry, t, eta_in, eta_out, reflection gauges' eta, their x, the incident-only far
+    field's coupling file)."""
     import json
     from workflows.owc_rans import read_series
     from workflows.owc_study import spec_with
     from workflows import REPO_ROOT
-    from workflows.analysis import phase_lag_from_fits, wrap_phase_deg
     from workflows.studies import FULL, RECORD, _case_dir
     spec = spec_with(FULL, period=period)
     for r in [r for r in json.loads((RECORD / "resonance.json").read_text())["cases"] if r["T"] == period]:
         if r["model"] == "sph":
             g, run = spec.chamber(), Path(r["run_dir"])
             s = _sph_series(run / "gauges.h5", g)
-            t, eta_in, refl, xr = s.t, s.eta_in, s.eta_reflection, s.x_reflection
-            coupling = run / "coupling.h5"
+            yield r, g, s.t, s.eta_in, s.eta_out, s.eta_reflection, s.x_reflection, run / "coupling.h5"
         else:
             g, rs = spec.rans_chamber(), read_series(Path(r["run_dir"]))
-            t, eta_in, refl, xr = rs.t, rs.eta_in, list(rs.eta_reflection), list(rs.x_reflection)
             far_field = "rans_far_field" if r.get("inlet_height", spec.height) == spec.height else "rans_far_field_inlet"
             coupling = _case_dir(REPO_ROOT / "runs" / "studies" / "resonance", spec) / far_field / "coupling.h5"
+            yield r, g, rs.t, rs.eta_in, rs.eta_out, list(rs.eta_reflection), list(rs.x_reflection), coupling
+
+
+def phase_reference(period: float) -> None:
+    """Why phi_deg and phi_deg_separated part: the two incident references' phases at the front wall's face."""
+    from workflows.analysis import phase_lag_from_fits, wrap_phase_deg
+    for r, g, t, eta_in, _, refl, xr, coupling in _recorded(period):
         w = tuple(r["window"])
         sep = separate_mansard_funke(t, [np.nan_to_num(e) for e in refl], xr, g.depth, period, window=w)
         ti, ei = _incident(coupling)
@@ -164,8 +172,23 @@ def phase_reference(period: float) -> None:
               f"{lags}; separated less far field per period {gaps}")
 
 
+def periods(period: float) -> None:
+    """Is each model's window steady? First-harmonic heights per period of the incident-only far field at the wall,
+    eta_in and eta_out, and the reflection separated from each single period of the three gauges."""
+    for r, g, t, eta_in, eta_out, refl, xr, coupling in _recorded(period):
+        w = tuple(r["window"])
+        n = round((w[1] - w[0]) / period)
+        ti, ei = _incident(coupling)
+        heights = {name: [round(f.height, 3) for f in period_fits(tt, e, period, w[0], n)]
+                   for name, tt, e in (("incident", ti, ei), ("eta_in", t, eta_in), ("eta_out", t, eta_out))}
+        kr = [round(separate_mansard_funke(t, [np.nan_to_num(e) for e in refl], xr, g.depth, period,
+                                           window=(w[0] + i * period, w[0] + (i + 1) * period)).Kr, 3) for i in range(n)]
+        print(f"T = {period:g} s {r['model']}, window {w[0]:.1f}-{w[1]:.1f} s, first-harmonic height per period (m): "
+              + "; ".join(f"{k} {v}" for k, v in heights.items()) + f"; reflection per period {kr}")
+
+
 def main(argv: list[str]) -> None:
-    commands = ("rans-long", "sph-long", "sph-variant", "rans-flume", "phase-reference")
+    commands = ("rans-long", "sph-long", "sph-variant", "rans-flume", "phase-reference", "periods")
     if not argv or argv[0] not in commands:
         raise SystemExit(__doc__)
     cmd, args = argv[0], argv[1:]
@@ -177,6 +200,8 @@ def main(argv: list[str]) -> None:
         rans_flume(float(args[0]), float(args[1]))
     elif cmd == "phase-reference":
         phase_reference(float(args[0]))
+    elif cmd == "periods":
+        periods(float(args[0]))
     else:
         sph_variant(float(args[0]), args[1:])
 
