@@ -268,16 +268,36 @@ def test_each_k_error_carries_the_noise_of_its_window_and_its_reference() -> Non
 def test_an_sph_row_from_a_run_cache_is_dated_when_its_run_finished(tmp_path: Path, monkeypatch) -> None:
     run_dir = tmp_path / "sph-0123"
     run_dir.mkdir()
-    (run_dir / "summary.json").write_text(json.dumps({"particles": 7752, "steps": 77513}))
+    (run_dir / "summary.json").write_text(json.dumps({"particles": 7752, "steps": 77513, "threads": 1}))
     finished = 1_798_000_000  # 2026-12-23 ...: before the stage starts
     os.utime(run_dir / "summary.json", (finished, finished))
     monkeypatch.setattr(ba, "run_case", lambda spec, out, **kw: [{"model": "sph", "dp": spec.dp, "run_dir": str(run_dir)}])
     stage = next(s for s in ba.plan_stages(ba.QUICK) if s.group == "coupled")
     row = ba._run_stage(stage, tmp_path / "runs", 2)
     assert row["particle_steps"] == 7752 * 77513 and row["variant"] == "coupled"
+    assert row["run_threads"] == 1  # the run's own count (a study's, say), whatever the bench's
     assert row["measured_at"] == datetime.fromtimestamp(finished, timezone.utc).isoformat(timespec="seconds")
     # a run that finishes during the stage is the stage's own measurement: dated by the bench, as any row
     os.utime(run_dir / "summary.json")
     monkeypatch.setattr(ba, "datetime", types.SimpleNamespace(now=lambda tz: datetime.fromtimestamp(finished, tz),
                                                               fromtimestamp=datetime.fromtimestamp))
     assert "measured_at" not in ba._run_stage(stage, tmp_path / "runs", 2)
+
+
+def test_a_row_whose_run_had_another_thread_count_says_so(tmp_path: Path, monkeypatch, capsys) -> None:
+    """A coupled stage's run can come from the run cache (a study's run of the same case, on 1 thread): its row
+    keeps the bench's key and thread count, and says the count its wall time is of, on the terminal and the page."""
+    def run_stage(stage: ba.Stage, runs: Path, threads) -> dict:
+        return {**_stood_in_row(stage), **({"run_threads": 1} if stage.group == "coupled" else {})}
+
+    _stand_in_for_the_stages(monkeypatch, run_stage)
+    ba.run_bench_accuracy(tmp_path, quick=True, threads=2, runs=tmp_path / "runs")
+    rows = json.loads((tmp_path / "accuracy.json").read_text())["rows"]
+    coupled = [r for r in rows if r["variant"] == "coupled"]
+    assert coupled and all(r["threads"] == 2 and r["run_threads"] == 1 for r in coupled)
+    assert all("run_threads" not in r for r in rows if r["variant"] != "coupled")
+    out = capsys.readouterr().out
+    assert f"stage 1/{len(ba.plan_stages(ba.QUICK))} {coupled[0]['stage']}" in out
+    assert "measured on 1 thread(s), not 2: its wall time is that run's" in out
+    page = (tmp_path / "accuracy" / "report.md").read_text()
+    assert "on another thread count than the bench's 2" in page and f"{coupled[0]['stage']} (1)" in page

@@ -244,8 +244,10 @@ def effective_threads(threads: int | None) -> int:
 
 
 def _run_stage(stage: Stage, runs: Path, threads: int | None) -> dict[str, Any]:
-    """The stage's row; an SPH row also has its particle-steps and, where its run came from a run cache (its
-    summary older than the stage), `measured_at`: when that run finished, the time its wall time is of."""
+    """The stage's row; an SPH row also has its particle-steps, `run_threads` (the threads its run had: one from
+    the run cache, such as a study's, may have had another count than the bench's) and, where its run came from a
+    run cache (its summary older than the stage), `measured_at`: when that run finished, the time its wall time is
+    of."""
     started = datetime.now(timezone.utc)
     if stage.group == "full_domain":
         row = _full_domain_row(stage.spec, runs / stage.name, threads)
@@ -257,6 +259,7 @@ def _run_stage(stage: Stage, runs: Path, threads: int | None) -> dict[str, Any]:
         summary = Path(row["run_dir"]) / "summary.json"
         s = json.loads(summary.read_text())
         row["particle_steps"] = s["particles"] * s["steps"]
+        row["run_threads"] = s["threads"]
         finished = datetime.fromtimestamp(summary.stat().st_mtime, timezone.utc)
         if finished < started:
             row["measured_at"] = finished.isoformat(timespec="seconds")
@@ -277,8 +280,8 @@ def _previous_rows(path: Path, plan: AccuracyPlan) -> dict[str, dict]:
 _KEEP = ("model", "variant", "stage", "dp", "particles", "cells", "cell_size_m", "mesh_level", "time_scheme", "flume_wavelengths",
          "wall_time_s", "particle_steps", "K", "K_per_period", "K_standard_error", "K_error", "K_error_noise",
          "phi_deg", "phi_deg_error", "K_zero_crossing", "H_incident_far_field", "H_incident_separated",
-         "incident_height_error", "status", "stage_key", "threads", "measured_at", "commit", "machine", "probe",
-         "run_dir")
+         "incident_height_error", "status", "stage_key", "threads", "run_threads", "measured_at", "commit", "machine",
+         "probe", "run_dir")
 
 
 def assemble(plan: AccuracyPlan, quick: bool, rows: list[dict], missing: list[str]) -> tuple[dict, dict[str, list[dict]]]:
@@ -392,6 +395,9 @@ def run_bench_accuracy(out: Path = OUT, quick: bool = False, threads: int | None
         elif stage.group in only:
             print(f"bench accuracy: stage {i + 1}/{len(stages)} {stage.name}", flush=True)
             row = _run_stage(stage, runs, threads)
+            if row.get("run_threads", threads) != threads:
+                print(f"bench accuracy: stage {stage.name}: its run came from the run cache, measured on "
+                      f"{row['run_threads']} thread(s), not {threads}: its wall time is that run's", flush=True)
             # a run from a cache has its own time, and the probe only where it ran since the machine booted
             ran_now = {} if "measured_at" in row else {"probe": probe}
             rows.append({"measured_at": datetime.now(timezone.utc).isoformat(timespec="seconds"), **row,
@@ -420,6 +426,10 @@ def run_bench_accuracy(out: Path = OUT, quick: bool = False, threads: int | None
         summary.append("Where the two ways' K agree within the window's noise at the same dp, they reach the same "
                        "accuracy there, and the equal-dp ratio is the saving at equal accuracy: "
                        + ", ".join(f"dp {s['dp']:g}: {s['ratio_full_over_coupled']:.2f}" for s in agreeing) + ".")
+    other = [r for r in data["rows"] if r.get("run_threads", threads) != threads]
+    if other:
+        summary.append(f"Rows whose run came from the run cache on another thread count than the bench's {threads} "
+                       "(their wall time is that run's): " + ", ".join(f"{r['stage']} ({r['run_threads']})" for r in other))
     if missing:
         summary.append("Not yet measured (the plan is incomplete): " + ", ".join(missing))
     write_report(out / "accuracy", "Run time against error", summary, data["rows"],
