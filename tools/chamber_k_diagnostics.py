@@ -134,7 +134,7 @@ def _recorded(period: float):
     field's coupling file)."""
     import json
     from workflows.owc_rans import read_series
-    from workflows.owc_study import spec_with
+    from workflows.owc_study import rans_far_field_folder, spec_with
     from workflows import REPO_ROOT
     from workflows.studies import FULL, RECORD, _case_dir
     spec = spec_with(FULL, period=period)
@@ -145,8 +145,8 @@ def _recorded(period: float):
             yield r, g, s.t, s.eta_in, s.eta_out, s.eta_reflection, s.x_reflection, run / "coupling.h5"
         else:
             g, rs = spec.rans_chamber(), read_series(Path(r["run_dir"]))
-            far_field = "rans_far_field" if r.get("inlet_height", spec.height) == spec.height else "rans_far_field_inlet"
-            coupling = _case_dir(REPO_ROOT / "runs" / "studies" / "resonance", spec) / far_field / "coupling.h5"
+            case_dir = _case_dir(REPO_ROOT / "runs" / "studies" / "resonance", spec)
+            coupling = rans_far_field_folder(spec, case_dir, r.get("inlet_height", spec.height)) / "coupling.h5"
             yield r, g, rs.t, rs.eta_in, rs.eta_out, list(rs.eta_reflection), list(rs.x_reflection), coupling
 
 

@@ -39,7 +39,7 @@ from .far_field_scene import plan as far_field_plan
 from .owc_rans import run_owc_rans
 
 __all__ = ["ChamberSpec", "ModelSeries", "chamber_metrics", "coupled_chamber_scene", "period_fits", "rans_case",
-           "rans_far_field_scene", "run_case"]
+           "rans_far_field_folder", "rans_far_field_scene", "run_case"]
 
 ILL_CONDITIONED = 0.2   # |eta_out| / incident amplitude below which phi_out_in is not reported as valid
 FLUME_WAVELENGTHS = 2.0  # inlet to the front wall: the coupling section sits 1 L from the inlet
@@ -284,6 +284,12 @@ def rans_far_field_scene(spec: ChamberSpec, inlet_height: float | None = None) -
     return ff
 
 
+def rans_far_field_folder(spec: ChamberSpec, out_dir: Path, inlet_height: float) -> Path:
+    """The folder in a case's out_dir of the RANS chamber's own incident-only far field, at H or at its
+    calibrated inlet height (`_rans_incident`)."""
+    return out_dir / ("rans_far_field" if inlet_height == spec.height else "rans_far_field_inlet")
+
+
 def _rans_incident(spec: ChamberSpec, out_dir: Path, progress: bool) -> tuple[Path, float]:
     """The coupling.h5 of the RANS chamber's incident-only far field, and the height its inlet makes. Where the
     RANS flume is the SPH's frame (same wall, same end) both are the SPH's. In a longer flume interFoam's wave
@@ -293,12 +299,12 @@ def _rans_incident(spec: ChamberSpec, out_dir: Path, progress: bool) -> tuple[Pa
     2.058 m at the wall, against the SPH's 2.049 / 2.021 m)."""
     if spec.rans_flume() == FLUME_WAVELENGTHS:
         return run_far_field_stage(coupled_chamber_scene(spec), out_dir / "coupled", progress)[1], spec.height
-    nominal = run_far_field(rans_far_field_scene(spec), out_dir / "rans_far_field", progress)
+    nominal = run_far_field(rans_far_field_scene(spec), rans_far_field_folder(spec, out_dir, spec.height), progress)
     if not spec.rans_calibrate_inlet:
         return nominal, spec.height
     at_wall = fit_harmonics(*_incident(nominal), spec.period, window=spec.rans_window()).height
     inlet = spec.height * spec.height / at_wall
-    return run_far_field(rans_far_field_scene(spec, inlet), out_dir / "rans_far_field_inlet", progress), inlet
+    return run_far_field(rans_far_field_scene(spec, inlet), rans_far_field_folder(spec, out_dir, inlet), progress), inlet
 
 
 def run_case(spec: ChamberSpec, out_dir: Path, progress: bool = True, threads: int | None = None,
