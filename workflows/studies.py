@@ -307,7 +307,8 @@ def convergence(rows: list[dict]) -> dict[str, dict[str, Any]]:
 
 
 def standard_error(values: list[float] | None) -> float | None:
-    """The standard error of the mean of a K's per-period values (None with fewer than two)."""
+    """The standard error of the mean of per-period values (a K's; a phase's through `phase_standard_error`), None
+    with fewer than two."""
     v = np.asarray(values or [], dtype=float)
     return float(np.std(v, ddof=1) / np.sqrt(v.size)) if v.size > 1 else None
 
