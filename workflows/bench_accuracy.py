@@ -45,7 +45,7 @@ from .owc_study import ChamberSpec, _incident, _sph_series, chamber_metrics, cou
 from .provenance import chamber_code_digests, git_commit, record_key
 from .report import write_report
 from .sph_run import run_sph
-from .studies import standard_error
+from .studies import difference_noise, standard_error
 from .toolchain import find_openfoam
 
 __all__ = ["AccuracyPlan", "GROUPS", "Stage", "assemble", "effective_threads", "plan_stages",
@@ -133,9 +133,7 @@ def _attach_error_noise(rows: list[dict], reference_run: dict | None) -> None:
 def _difference_noise(a: dict, b: dict) -> float | None:
     """Twice the combined standard error of K_a - K_b (None where either row has no per-period K): two runs whose K
     differ by less reach the same accuracy as far as their windows can tell."""
-    if a["K_standard_error"] is None or b["K_standard_error"] is None:
-        return None
-    return 2.0 * math.hypot(a["K_standard_error"], b["K_standard_error"])
+    return difference_noise(a["K_standard_error"], b["K_standard_error"])
 
 
 def _errors(rows: list[dict], key: str, x: str, to_h) -> dict[str, Any]:

@@ -45,8 +45,8 @@ from .report import (plot_convergence, plot_cost_error, plot_force_peaks, plot_s
                      write_report)
 from .toolchain import find_openfoam
 
-__all__ = ["RECORD", "STUDIES", "Study", "convergence", "phase_standard_error", "row_key", "run_study", "slurm_script",
-           "sph_sizes", "standard_error", "study_cases"]
+__all__ = ["RECORD", "STUDIES", "Study", "convergence", "difference_noise", "phase_standard_error", "row_key",
+           "run_study", "slurm_script", "sph_sizes", "standard_error", "study_cases"]
 
 # Study resolution: H/dp = 10 for the SPH (as the paper's finest), 10 cells per H for the RANS.
 FULL = ChamberSpec(dp=0.2, rans_cells_per_height=10.0, far_field_dp=0.1, analysis_periods=4.0)
@@ -319,6 +319,12 @@ def phase_standard_error(values: list[float] | None, centre: float) -> float | N
     if not values:
         return None
     return standard_error([float(wrap_phase_deg(v - centre)) for v in values])
+
+
+def difference_noise(se_a: float | None, se_b: float | None) -> float | None:
+    """Twice the combined standard error of a difference of two independent values with these standard errors
+    (None where either has none): two values closer than this are the same as far as their windows can tell."""
+    return None if se_a is None or se_b is None else 2.0 * float(np.hypot(se_a, se_b))
 
 
 def _resolution(row: dict, h_key: str) -> float | None:

@@ -3,7 +3,6 @@ Not part of `make test` (which runs the short variants in tests/)."""
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Any
 
@@ -234,14 +233,13 @@ def window_noise(s: dict, r: dict) -> dict[str, Any]:
     """Not a criterion: how far apart the two models' K and phi_deg could be from the scatter of their windows'
     periods alone (twice the combined standard error of each difference; None where a row has no per-period
     values), and whether the difference is larger (resolved) or within it."""
-    from .studies import phase_standard_error, standard_error
+    from .studies import difference_noise, phase_standard_error, standard_error
     se = {m: (standard_error(row.get("K_per_period")),
               phase_standard_error(row.get("phi_deg_per_period"), row["phi_deg"])) for m, row in (("sph", s), ("rans", r))}
     out: dict[str, Any] = {}
     for i, (name, diff) in enumerate((("dK", abs(s["K"] - r["K"])),
                                       ("dphi_deg", phase_difference_deg(s["phi_deg"], r["phi_deg"])))):
-        a, b = se["sph"][i], se["rans"][i]
-        noise = None if a is None or b is None else 2.0 * math.hypot(a, b)
+        noise = difference_noise(se["sph"][i], se["rans"][i])
         out[f"{name}_noise"] = noise
         out[f"{name}_resolved"] = None if noise is None else diff > noise
     return out
