@@ -18,6 +18,7 @@ from foam_cases.wave_flume import build_case, choose_theory, stokes_wavenumber, 
 from workflows import far_field
 from workflows.far_field import (DEFAULT_SCENE, FarFieldError, SceneError, SolverStopped, case_hash, load_scene,
                                  run_far_field, validate_scene)
+from workflows.analysis.stream_function_rienecker_fenton1981 import solve as solve_stream_function
 from workflows.far_field_scene import plan
 from workflows.toolchain import ToolchainError
 
@@ -106,6 +107,42 @@ def test_separation_uses_the_stokes_wavenumber():
     assert plan(scene(wave__theory="cnoidal")).wave_wavenumber == plan(scene()).wavenumber
 
 
+def test_stream_function_inlet_is_the_fourier_wave_in_openfoams_formulas(tmp_path):
+    """The coefficients written for v1912's streamFunction inlet, put into that inlet's own formulas
+    (streamFunctionWaveModel.C: η = (1/k) Σ Ejs_j cos jθ, u = L/T − uMean + √(g/k) Σ j Bjs_j cosh(jkz)/cosh(jkh)
+    cos jθ, w = √(g/k) Σ j Bjs_j sinh(jkz)/cosh(jkh) sin jθ, θ = kx − ωt, z from the bed), give the Rienecker &
+    Fenton wave's surface and lab-frame velocity; the separation reads the wave with its own k."""
+    H, T, h = 5.0, 9.0, 10.0
+    p = plan(scene(wave__theory="streamFunction", wave__height=H, wave__period=T, resolution__dp=0.25))
+    build_case(p.flume, tmp_path / "case")
+    inlet = ParsedParameterFile(str(tmp_path / "case" / "constant" / "waveProperties"))["inlet"]
+    assert inlet["waveModel"] == "streamFunction" and inlet["waveHeight"] == H and inlet["wavePeriod"] == T
+    wave = solve_stream_function(H, T, h)
+    k = 2 * np.pi / inlet["waveLength"]
+    assert k == pytest.approx(wave.k, rel=1e-12) and p.wave_wavenumber == pytest.approx(wave.k, rel=1e-12)
+    e, b = np.array(inlet["Ejs"]), np.array(inlet["Bjs"])
+    j = np.arange(1, len(b) + 1)
+    theta = np.linspace(0, 2 * np.pi, 37)
+    eta_of = (np.cos(np.outer(theta, j)) @ e) / k
+    assert np.max(np.abs(eta_of - wave.surface(theta / k))) < 1e-9 * H
+    assert eta_of.max() - eta_of.min() == pytest.approx(H, rel=1e-6)
+    for frac in (0.1, 0.5, 0.9):
+        z = frac * (h + eta_of)
+        ch = np.cosh(np.outer(z, j * k)) / np.cosh(j * k * h)
+        sh = np.sinh(np.outer(z, j * k)) / np.cosh(j * k * h)
+        u_of = inlet["waveLength"] / T - inlet["uMean"] + np.sqrt(9.81 / k) * ((ch * np.cos(np.outer(theta, j))) @ (j * b))
+        w_of = np.sqrt(9.81 / k) * ((sh * np.sin(np.outer(theta, j))) @ (j * b))
+        u, w = wave.velocity(theta / k, z)
+        assert np.max(np.abs(u_of - (u + wave.c))) < 1e-9 and np.max(np.abs(w_of - w)) < 1e-9
+
+
+def test_a_stream_function_wave_past_breaking_is_refused_by_the_plan():
+    # H/h = 0.7 passes the plan's breaking checks (0.78; H/L 0.086 against 0.142 tanh kh = 0.092), not the Fourier
+    # solution (which converges at 6.8 m, not at 7 m; Fenton's (1990) fit to the highest waves gives 0.686 h here)
+    with pytest.raises(SceneError, match=r'wave\.theory = "streamFunction": .*no solution.*lower wave\.height'):
+        plan(scene(wave__theory="streamFunction", wave__height=7.0, wave__period=9.0, resolution__dp=0.35))
+
+
 def test_case_dictionaries_are_written_from_the_scene(tmp_path):
     p = plan(scene(numerics__time_scheme="Euler", numerics__ranks=2, wave__theory="StokesV",
                    flume__gauges={"g_near": 30.0}))
@@ -192,6 +229,21 @@ def test_tiny_run_writes_a_valid_coupling_file(tiny_run):
     assert (root / "out" / "summary.json").is_file()
     run_folder = Path(data.metadata["source_case"])
     assert (run_folder / "case" / "log.interFoam").is_file() and (run_folder / "case" / "log.blockMesh").is_file()
+
+
+@pytest.mark.slow
+def test_the_stream_function_inlet_puts_no_mean_flux_into_the_flume(tiny_run):
+    """StokesII's inlet pushes the wave's mass transport into the flume (measured in the tiny flume: mean flux 0.078
+    of its first harmonic, 0.55 m²/s); the stream-function wave, solved with zero mean transport, 0.0067 (0.044 m²/s)."""
+    root, path = tiny_run
+    s = load_scene(TINY)
+    s["wave"]["theory"] = "streamFunction"
+    sf = read_coupling(run_far_field(s, root / "out_stream_function", progress=False))
+    ratio = lambda data: next(c["value"] for c in data.checks if c["name"] == "mean_flux")
+    assert sf.metadata["theory"] == "streamFunction"
+    assert ratio(sf) < 0.02 and ratio(sf) < 0.2 * ratio(read_coupling(path))
+    # harmonics 1-3, crest to trough (measured 2.07 m)
+    assert 0.9 < sf.numbers["incident_height_crest_to_trough"] / 2.0 < 1.1 and sf.numbers["reflection"] < 0.3
 
 
 @pytest.mark.slow

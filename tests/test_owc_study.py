@@ -246,7 +246,7 @@ def test_convergence_reads_each_model_against_its_own_resolution():
 
 
 def _acceptance(monkeypatch, tmp_path, skip_period: float | None = None, k_finest: float = 1.10,
-                skip_dp: float | None = None):
+                skip_dp: float | None = None, stale_period: float | None = None):
     """validate_owc on stand-in studies (each is hours for real): the resonance rows agree at every period
     (SPH K 0.05 above the RANS, 5 deg apart), the resolution rows' two finest SPH K are 1.15 and `k_finest`."""
     from workflows import free_decay, studies, validate
@@ -265,6 +265,8 @@ def _acceptance(monkeypatch, tmp_path, skip_period: float | None = None, k_fines
                              "phi_deg": 120.0 + (5.0 if m == "sph" else 0.0), "phi_out_in_deg": 140.0,
                              "phi_out_in_well_conditioned": True, "spec": {"height": c.height,
                              "rans_cells_per_height": c.rans_cells_per_height, "rans_mesh_level": c.rans_mesh_level}})
+                if c.period == stale_period and name == "resonance" and m == "rans":
+                    rows[-1]["stale"] = True  # a record's row of other code (run_study, record_only)
         out.mkdir(parents=True, exist_ok=True)
         (out / "results.json").write_text(json.dumps({"study": name, "cases": rows}))
 
@@ -282,6 +284,11 @@ def test_the_owc_acceptance_needs_every_period_and_the_finest_sizes_within_5_per
     assert result["K_change_finest_two_sph"] == pytest.approx(1 - 1.10 / 1.15)  # 0.125 against 0.15 m
     assert result["resolution"]["sph"]["h"][:2] == [0.125, 0.15]
     assert result["resolution"]["rans"]["h"] == pytest.approx([2.0 / 10 / 2 ** 0.5, 0.2])
+    assert result["stale_rows"] == {"resonance": 0, "resolution": 0}
+    # a stale row counts as measured, and is named so
+    passed, result = _acceptance(monkeypatch, tmp_path, stale_period=7.0)
+    assert passed and result["stale_rows"] == {"resonance": 1, "resolution": 0}
+    assert [c["stale"] for c in result["per_period"] if c["stale"]] == [["rans"]]
     # a period whose SPH did not finish fails the acceptance, it is not skipped
     passed, result = _acceptance(monkeypatch, tmp_path, skip_period=9.0)
     assert not passed and next(c for c in result["per_period"] if c["T"] == 9.0)["reason"] == "a model has no finished row"

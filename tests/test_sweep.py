@@ -174,6 +174,30 @@ def test_a_record_only_study_runs_no_case_and_reports_what_the_record_has(sweep,
     assert [(r["T"], r["model"]) for r in cases] == [(T, m) for T in periods[:2] for m in ("sph", "rans")]
 
 
+def test_a_record_only_study_reports_rows_of_other_code_flagged_stale(sweep, monkeypatch, tmp_path):
+    """The record outlives the run folders: after a code change a record-only study still reports its rows, each
+    flagged stale with its commit, where no row of now stands; a study run reruns them and the flag goes."""
+    calls, _ = sweep
+    monkeypatch.setattr(studies, "RECORD", tmp_path / "record")
+    periods = [c.period for c in studies.study_cases("resonance", quick=False).cases]
+    monkeypatch.setattr(studies, "run_case", stand_in(calls, stop_period=periods[2]))
+    with pytest.raises(KeyboardInterrupt):
+        studies.run_study("resonance", tmp_path / "first", jobs=1)
+    code = studies.chamber_code_digests()
+    monkeypatch.setattr(studies, "chamber_code_digests", lambda: ("other chamber code", code[1]))
+    calls.write_text("")
+    studies.run_study("resonance", tmp_path / "assessed", jobs=1, record_only=True)
+    assert periods_run(calls) == []
+    cases = rows_of(tmp_path / "assessed" / "results.json")
+    assert set(cases) == {(m, T) for T in periods[:2] for m in ("sph", "rans")}
+    assert all(r["stale"] and r["commit"] for r in cases.values())
+    monkeypatch.setattr(studies, "run_case", stand_in(calls))
+    studies.run_study("resonance", tmp_path / "rerun", jobs=1)
+    assert periods_run(calls) == periods
+    assert not any(r.get("stale") for r in rows_of(tmp_path / "rerun" / "results.json").values())
+    assert not any(r.get("stale") for r in rows_of(tmp_path / "record" / "resonance.json").values())
+
+
 def test_a_failed_row_here_gives_way_to_the_records_finished_one(sweep, monkeypatch, tmp_path):
     calls, _ = sweep
     monkeypatch.setattr(studies, "RECORD", tmp_path / "record")

@@ -9,6 +9,7 @@ from foam_cases.wave_flume import (FlumeConfig, MeshSpec, Numerics, Spectrum, Wa
                                    group_velocity, stokes_wavenumber, wavelength, wavenumber)
 from foam_cases.wave_flume.theory import IRREGULAR_THEORY, REGULAR_THEORIES
 from foam_cases.memory import mesh_memory_problem
+from .analysis.stream_function_rienecker_fenton1981 import solve as solve_stream_function
 from coupling.checks import CheckLimits
 
 CHECK_NAMES = ("sampling_interval", "time_coverage", "incident_height", "reflection", "mean_flux")
@@ -248,7 +249,13 @@ def plan(scene: dict) -> FarFieldPlan:
     # Stokes waves are separated with their nonlinear wavenumber: with the linear one the three gauges
     # (0.25 L) read the 4 % longer T = 4 s wave as 2.7 % reflection and its height 0.8 % low. Cnoidal
     # waves are outside the Stokes expansion and keep the linear k; irregular seas are not separated.
-    k_wave = stokes_wavenumber(height, period, depth) if theory in ("StokesI", "StokesII", "StokesV") else k
+    if theory == "streamFunction":  # its own k: the Fourier solution's dispersion, without a mean flux as Stokes's
+        try:
+            k_wave = solve_stream_function(height, period, depth).k
+        except ValueError as exc:
+            raise SceneError(f'wave.theory = "streamFunction": {exc}: lower wave.height') from None
+    else:
+        k_wave = stokes_wavenumber(height, period, depth) if theory in ("StokesI", "StokesII", "StokesV") else k
     return FarFieldPlan(flume=flume, limits=limits, wavelength=L, wavenumber=k, wave_wavenumber=k_wave, group_velocity=cg,
                         theory_reason=reason, ursell=choice.ursell, steepness=choice.steepness,
                         cells_per_height=cph, cells_per_wavelength=cpl, reflection_gauges=tuple(refl),

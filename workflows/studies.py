@@ -212,7 +212,8 @@ def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None
     which leaves results.json and the report to rank 0). A row with the key of now (`row_key`) finished in `out`
     or (a full study) in its record RECORD/<name>.json is not run again: a case runs only the models it lacks
     such a row of. A full study adds each finished case's rows to the record. `record_only` runs no case:
-    results.json and the report of the rows there are (the study as far as the sessions so far took it)."""
+    results.json and the report of the rows there are (the study as far as the sessions so far took it), a record's
+    row of other code in place of a missing one of now, flagged `"stale": true`."""
     study = study_cases(name, quick)
     out.mkdir(parents=True, exist_ok=True)
     results = out / "results.json"
@@ -230,6 +231,11 @@ def run_study(name: str, out: Path, quick: bool = False, jobs: int | None = None
             if (missing := tuple(m for m, k in t.ids().items() if rows.get(k, {}).get("status") != "ok"))]
     if record_only:
         todo = []
+        # A row the record holds from other code is reported, flagged stale with its commit, where no row of now is:
+        # the record outlives the machine's run folders, so no session could re-key it, and a study run reruns it.
+        for k, r in _recorded_rows(tasks[0].record).items():
+            if k in expected and k not in rows and r.get("status") == "ok":
+                rows[k] = {**r, "stale": True}
 
     def in_study_order() -> list[dict]:
         return [rows[k] for k in expected if k in rows] + [r for k, r in rows.items() if k not in expected]
@@ -403,11 +409,15 @@ def report(study: Study, out: Path, rows: list[dict]) -> Path:
             plots.append((f"SPH particles coloured by pressure, T = {sph['T']:g} s, H = {sph['H']:g} m, "
                           f"dp = {sph['dp']:g} m, nearest the front wall's largest force", snap))
     failed = [r for r in rows if r.get("status") != "ok"]
+    stale = [r for r in ok if r.get("stale")]
     elsewhere = len(ok) - len(here)
     summary = [f"{len(ok)} model runs finished, {len(failed)} failed; results.json beside this page."
                + (f" {elsewhere} finished row(s) come from the study's record (validation/studies/, each with its "
                   "commit) and their run folders are not on this machine: no time series or snapshot for them."
                   if elsewhere else ""),
+               *([f"{len(stale)} finished row(s) ran with code other than now's (\"stale\": true; commits "
+                  f"{', '.join(sorted({str(r.get('commit')) for r in stale}))}): the record's, reported until a study "
+                  f"run replaces them (python -m workflows sweep {study.name})."] if stale else []),
                "K = H1(eta_in)/H1(incident at the front-wall face, incident-only far field); phi_deg: lag of eta_in "
                "behind that incident wave; K_separated and phi_deg_separated: the same against the incident wave "
                "separated from the model's own three gauges (carried to the wall's face); phi_out_in_deg: lag of "

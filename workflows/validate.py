@@ -250,7 +250,8 @@ def validate_owc(out: Path, from_record: bool = False) -> bool:
     |K_SPH - K_RANS| <= max(0.10, 10 %) and |phi_SPH - phi_RANS| <= 15 deg at every T (phi_out_in too where
     well conditioned), K at T = 7 s within 5 % between the two finest SPH resolutions, natural periods of the
     free decay within 3 %. `from_record` runs no study case: the assessment of the rows the studies' records
-    hold with the key of now (a period or size without both is a failed criterion, as ever)."""
+    hold with the key of now, or else of other code, flagged stale (a period or size without both is a failed
+    criterion, as ever)."""
     from .free_decay import run_and_report
     from .studies import convergence, linear_reference, run_study, sph_sizes, study_cases
     studies = REPO_ROOT / "runs" / "studies"
@@ -275,6 +276,8 @@ def validate_owc(out: Path, from_record: bool = False) -> bool:
         passed &= ok
         checks.append({"T": T, "K_sph": s["K"], "K_rans": r["K"], "dK": dk, "dphi_deg": dphi,
                        "dphi_out_in_deg": dphi_oi, "passed": ok, **window_noise(s, r),
+                       # a record's row of other code than now's (studies.run_study, record_only)
+                       "stale": [m for m, row in pair.items() if row.get("stale")],
                        # for context, not a criterion: the lag behind each model's own separated incident wave
                        "dphi_separated_deg": phase_difference_deg(s["phi_deg_separated"], r["phi_deg_separated"])
                        if "phi_deg_separated" in s and "phi_deg_separated" in r else None})
@@ -295,12 +298,16 @@ def validate_owc(out: Path, from_record: bool = False) -> bool:
         "case": "owc", "criteria": "|dK| <= max(0.10, 10 %), |dphi| <= 15 deg per T; K(T = 7 s) within 5 % between "
         "the two finest SPH resolutions; free-decay natural periods within 3 %",
         "rows": "the studies' records (validation/studies/), no case run" if from_record else "the studies, run",
-        "commit": git_commit(), "passed": passed, "per_period": checks, "K_change_finest_two_sph": conv,
+        "commit": git_commit(), "passed": passed,
+        "stale_rows": {"resonance": sum(bool(r.get("stale")) for r in rows), "resolution": sum(bool(r.get("stale")) for r in res)},
+        "per_period": checks, "K_change_finest_two_sph": conv,
         "resolution": resolution,
         "free_decay": {**decay["comparison"], "cases": decay["cases"]}})
+    stale = sum(len(c.get("stale", [])) for c in checks)
     print(f"owc: {sum(c['passed'] for c in checks)}/{len(checks)} periods within tolerance, K change between the two "
           f"finest SPH resolutions {conv}, free-decay natural-period ratio "
-          f"{decay['comparison']['natural_period_ratio']:.4f} -> {'passed' if passed else 'FAILED'}")
+          f"{decay['comparison']['natural_period_ratio']:.4f} -> {'passed' if passed else 'FAILED'}"
+          + (f"; {stale} resonance row(s) ran with other code than now's (stale)" if stale else ""))
     return passed
 
 

@@ -12,7 +12,7 @@ from PyFoam.Basics.DataStructures import TupleProxy, Vector
 from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile
 
 from foam_cases.wave_flume.case import TEMPLATE as FLUME_TEMPLATE
-from foam_cases.wave_flume.case import _write_numerics
+from foam_cases.wave_flume.case import _write_numerics, set_regular_inlet
 
 from .config import ChamberCase
 from .mesh import ChamberMesh
@@ -137,9 +137,8 @@ def _write_inlet(case: Path, cfg: ChamberCase) -> None:
     d = _edit(case / "constant" / "waveProperties")
     inlet = d["inlet"]
     if cfg.free_decay is None:
-        inlet["waveModel"] = cfg.theory
-        inlet["waveHeight"] = cfg.height if cfg.inlet_height is None else cfg.inlet_height
-        inlet["wavePeriod"] = cfg.period
+        set_regular_inlet(inlet, cfg.theory, cfg.height if cfg.inlet_height is None else cfg.inlet_height, cfg.period,
+                          cfg.depth)
         inlet["rampTime"] = cfg.ramp_periods * cfg.period
     else:
         # still sea: the inlet only absorbs what the oscillating column radiates

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 from foam_cases.memory import mesh_memory_problem
 from foam_cases.wave_flume import Numerics, wavelength
+from foam_cases.wave_flume.theory import REGULAR_THEORIES
 
 from .mesh import ChamberMesh, chamber_mesh
 
@@ -150,7 +151,6 @@ MIN_CELLS_PER_HEIGHT = 4.0
 MIN_CELLS_PER_WAVELENGTH = 20.0
 _SCHEMES = ("Euler", "CrankNicolson")
 _TURBULENCE = ("laminar", "kOmegaSST", "kOmega")
-_THEORIES = ("StokesI", "StokesII", "StokesV", "cnoidal")
 
 
 def _fail(key: str, value: object, expected: str) -> None:
@@ -175,8 +175,8 @@ def check_case(cfg: ChamberCase) -> None:
         _fail("mesh_level", cfg.mesh_level, "an integer >= 0")
     if not isinstance(cfg.ramp_periods, (int, float)) or cfg.ramp_periods < 0:
         _fail("ramp_periods", cfg.ramp_periods, "a number of periods >= 0")
-    if cfg.theory not in _THEORIES:
-        _fail("theory", cfg.theory, f"one of {', '.join(_THEORIES)}")
+    if cfg.theory not in REGULAR_THEORIES:
+        _fail("theory", cfg.theory, f"one of {', '.join(REGULAR_THEORIES)}")
     if cfg.draft >= cfg.depth:
         raise ChamberCaseError(f"draft = {cfg.draft} m reaches the bed (depth = {cfg.depth} m): "
                                "the gap under the front wall must stay open; need draft < depth")

@@ -11,6 +11,7 @@ from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile
 
 from .config import FlumeConfig
 from .mesh import FlumeMesh
+from .theory import stream_function_inlet
 
 TEMPLATE = Path(__file__).resolve().parent / "template"
 LAYOUT_FILE = "sampling.json"
@@ -56,6 +57,16 @@ def _write_still_water(case: Path, mesh: FlumeMesh, depth: float) -> None:
     d.writeFile()
 
 
+def set_regular_inlet(inlet: dict, theory: str, height: float, period: float, depth: float) -> None:
+    """A regular wave into a parsed inlet dictionary: its model, height and period, and a stream-function wave's
+    coefficients (the flume and the chamber write the one inlet)."""
+    inlet["waveModel"] = theory
+    inlet["waveHeight"] = height
+    inlet["wavePeriod"] = period
+    if theory == "streamFunction":
+        inlet.update(stream_function_inlet(height, period, depth))
+
+
 def _write_waves(case: Path, cfg: FlumeConfig) -> None:
     d = _edit(case / "constant" / "waveProperties")
     inlet = d["inlet"]
@@ -63,8 +74,7 @@ def _write_waves(case: Path, cfg: FlumeConfig) -> None:
     inlet["rampTime"] = cfg.wave.ramp_time
     spectrum = cfg.wave.spectrum
     if spectrum is None:
-        inlet["waveHeight"] = cfg.wave.height
-        inlet["wavePeriod"] = cfg.wave.period
+        set_regular_inlet(inlet, cfg.wave.theory, cfg.wave.height, cfg.wave.period, cfg.wave.depth)
     else:
         for key in ("waveHeight", "wavePeriod", "waveAngle"):
             del inlet[key]

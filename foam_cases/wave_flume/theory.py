@@ -7,9 +7,10 @@ from dataclasses import dataclass
 # g, the wavelength and the group velocity are re-exported: the flume uses the project's one dispersion solver.
 from workflows.analysis.dispersion import G, group_velocity, wavelength
 from workflows.analysis.dispersion import wavenumber as wavenumber_of_omega
+from workflows.analysis.stream_function_rienecker_fenton1981 import solve as solve_stream_function
 
 # Wave models of OpenFOAM v1912's waveModels library that the flume template can drive.
-REGULAR_THEORIES = ("StokesI", "StokesII", "StokesV", "cnoidal")
+REGULAR_THEORIES = ("StokesI", "StokesII", "StokesV", "cnoidal", "streamFunction")
 IRREGULAR_THEORY = "irregularMultiDirectional"
 
 # Region boundaries after the Le Méhauté (1976) diagram, expressed in Ursell number and steepness:
@@ -80,3 +81,18 @@ def stokes_wavenumber(height: float, period: float, depth: float) -> float:
             return float(k_new)
         k = k_new
     raise ValueError(f"stokes_wavenumber did not converge for H = {height}, T = {period}, h = {depth}")
+
+
+def stream_function_inlet(height: float, period: float, depth: float) -> dict[str, float | list[float]]:
+    """The coefficients v1912's `streamFunction` inlet reads, for the Rienecker & Fenton (1981) wave of H, T, h.
+
+    That inlet makes η = (1/k) Σ Ejs_j cos jθ and u = L/T − uMean + √(g/k) Σ j Bjs_j cosh(jkz)/cosh(jkh) cos jθ,
+    θ = kx − ωt, z from the bed; the solver's lab-frame wave is η = Σ E_j cos jθ and u = c − Ū + Σ jk B_j
+    cosh(jkz)/cosh(jkh) cos jθ, crest at θ = 0 in both. So uMean = Ū, Bjs_j = k^(3/2) B_j/√g and Ejs_j = k E_j.
+    The solver's wave carries no mean mass flux in the lab frame (Q = c h): the inlet adds none to a flume.
+    """
+    wave = solve_stream_function(height, period, depth)
+    k = wave.k
+    return {"uMean": wave.mean_speed, "waveLength": 2.0 * math.pi / k,
+            "Bjs": (wave.b * k ** 1.5 / math.sqrt(G)).tolist(),
+            "Ejs": (k * wave.eta_cosine_coefficients()[1:]).tolist()}
