@@ -111,6 +111,7 @@ def test_standalone_scene_is_the_generated_one_and_passes_sph_check(tmp_path, sp
     (dict(mesh_level=-1), r"mesh_level = -1 is not valid"),
     (dict(inlet_height=-1.0), r"inlet_height = -1\.0 is not valid: expected a finite number > 0"),
     (dict(theory="Airy"), r"theory = 'Airy' is not valid"),
+    (dict(theory="streamFunction", inlet_height=7.0), r"theory = 'streamFunction': stream function wave: no solution"),
     (dict(free_decay=3.0), r"free_decay = 3\.0 is not valid"),
     (dict(sample_interval=0.5), r"sample_interval = 0\.5 is not valid: expected <= T/50"),
     (dict(dx_near=2.0, cells_per_wavelength=20.0), r"dx_near = 2 m .* is coarser than wall_thickness"),

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 from foam_cases.memory import mesh_memory_problem
 from foam_cases.wave_flume import Numerics, wavelength
-from foam_cases.wave_flume.theory import REGULAR_THEORIES
+from foam_cases.wave_flume.theory import REGULAR_THEORIES, solve_stream_function
 
 from .mesh import ChamberMesh, chamber_mesh
 
@@ -209,6 +209,11 @@ def check_case(cfg: ChamberCase) -> None:
         k = 2.0 * math.pi / cfg.wavelength
         if cfg.height / cfg.wavelength > 0.142 * math.tanh(k * cfg.depth):
             raise ChamberCaseError(f"height = {cfg.height} m is steeper than the breaking limit at T = {cfg.period} s")
+        if cfg.theory == "streamFunction":  # the inlet's coefficients are the Fourier solution's: it must exist
+            try:
+                solve_stream_function(cfg.height if cfg.inlet_height is None else cfg.inlet_height, cfg.period, cfg.depth)
+            except ValueError as exc:
+                raise ChamberCaseError(f"theory = 'streamFunction': {exc}") from None
     elif not isinstance(cfg.free_decay, (int, float)) or abs(cfg.free_decay) >= 0.5 * min(cfg.draft, cfg.wall_top):
         _fail("free_decay", cfg.free_decay, f"a displacement in m with |value| < {0.5 * min(cfg.draft, cfg.wall_top):g} "
               "(half the draft or half the wall's top: the refined band holds it)")
