@@ -16,6 +16,7 @@ from coupling.foam_output import FoamOutputError
 from foam_cases.owc_chamber import LEVEL_RATIO, ChamberCaseError, build_case, check_case, read_forces, read_surface_value
 from foam_cases.wave_flume import Numerics, wavelength
 from workflows.analysis import G, fit_harmonics
+from workflows.analysis.stream_function_rienecker_fenton1981 import solve as solve_stream_function
 from workflows.chamber import (STANDALONE_SCENE, ChamberGeometry, GeometryError, chamber_geometry, foam_case_config,
                                sph_walls_and_gauges, standalone_scene, write_standalone_scene)
 from workflows import owc_rans
@@ -206,7 +207,8 @@ def test_case_dictionaries(tmp_path):
     assert len(functions["gauges"]["probeLocations"]) == nz * len(case.gauges)
     waves = build_case(foam_case_config(geometry(), H, T), tmp_path / "waves")
     inlet = ParsedParameterFile(str(tmp_path / "waves" / "constant" / "waveProperties"))["inlet"]
-    assert inlet["waveModel"] == "StokesII" and inlet["waveHeight"] == H and inlet["activeAbsorption"]
+    assert inlet["waveModel"] == "streamFunction" and inlet["waveHeight"] == H and inlet["activeAbsorption"]
+    assert inlet["waveLength"] == pytest.approx(2 * np.pi / solve_stream_function(H, T, 10.0).k)
     assert waves.cells == case.mesh().cells
     # another inlet height changes the wave the inlet makes, not the mesh
     lower = foam_case_config(geometry(), H, T, inlet_height=0.9 * H)

@@ -97,7 +97,7 @@ class ChamberCase(ChamberShape):
     end_periods: float = 10.0
     sample_interval: float | None = None   # default T/50
     ramp_periods: float = 2.0
-    theory: str = "StokesII"
+    theory: str = "streamFunction"
     inlet_height: float | None = None      # the wave the inlet makes, where not `height` (which sizes the mesh)
     # free decay: no waves, the inlet only absorbs, the chamber level starts displaced by this (m)
     free_decay: float | None = None

@@ -13,19 +13,13 @@ from workflows.analysis.stream_function_rienecker_fenton1981 import solve as sol
 REGULAR_THEORIES = ("StokesI", "StokesII", "StokesV", "cnoidal", "streamFunction")
 IRREGULAR_THEORY = "irregularMultiDirectional"
 
-# Region boundaries after the Le Méhauté (1976) diagram, expressed in Ursell number and steepness:
-# Stokes expansions lose validity for Ur = H L²/h³ above 8π²/3 (≈ 26); below that, linear theory
-# serves small steepness H/L. `auto` does not pick StokesV: measured here (v1912, h = 10 m, H = 2 m,
-# T = 4 s, H/L = 0.081, 10 cells per H, 60 per L) its generated first harmonic was 7–11 % below H
-# where StokesII's was within 1–4 %; a scene can still ask for StokesV by name.
-# Above that Ursell number cnoidal theory, a long-wave theory (Fenton 1999 advises against it below L/h ≈ 8),
-# serves only long waves: v1912's cnoidal inlet at h = 10 m, H = 4 m, T = 9 s (Ur = 26.7, L/h = 8.2, 20 cells
-# per H) blew up in the air over its trough (|U| to 89 m/s, time step to 3e-9 s at t = 22.7 s); StokesV there
-# ran with a largest Courant number of 0.38 over the same span. Shorter waves get StokesV. Its wave there is low:
-# at 1–2 L from the inlet its first harmonic is 3.17–3.27 m and its zero-crossing height 3.49 m (−12.6 %).
-URSELL_CNOIDAL = 8.0 * math.pi ** 2 / 3.0
-CNOIDAL_MIN_LENGTH_OVER_DEPTH = 10.0
-STEEPNESS_STOKES_I = 0.006
+# `auto` is the stream-function wave for every regular wave: the exact steady wave below breaking at any Ursell
+# number, with no mean mass flux in the lab frame (stream_function_inlet). The rule before it (Le Méhauté's diagram:
+# StokesII below Ur = 8π²/3, cnoidal above it for L/h >= 10, StokesV below that) fell short where it mattered, as
+# measured in v1912 (h = 10 m): StokesII's inlet pushes the wave's mass transport into the flume (0.656 m²/s at
+# H = 3 m, T = 9 s), which a flume closed by the chamber keeps (the RANS chamber's two incident references parted by
+# 9.5° at H = 2 m, T = 9 s, 1.7° with this inlet); cnoidal blew up at H = 4 m, T = 9 s; StokesV's first harmonic
+# was 10 % / 13 % short of the steady wave's at H = 4 / 5 m, T = 9 s. The others stay, by name.
 
 
 def wavenumber(period: float, depth: float) -> float:
@@ -42,19 +36,12 @@ class TheoryChoice:
 
 
 def choose_theory(height: float, period: float, depth: float) -> TheoryChoice:
-    """The wave theory `auto` resolves to, with the numbers that decided it."""
+    """The wave theory `auto` resolves to, with the wave's Ursell number and steepness (recorded with the run)."""
     length = wavelength(period, depth)
     ursell = height * length ** 2 / depth ** 3
     steepness = height / length
-    if ursell >= URSELL_CNOIDAL and length / depth >= CNOIDAL_MIN_LENGTH_OVER_DEPTH:
-        theory, reason = "cnoidal", f"Ursell number {ursell:.1f} >= {URSELL_CNOIDAL:.1f}, L/h = {length / depth:.1f} >= {CNOIDAL_MIN_LENGTH_OVER_DEPTH:g}"
-    elif ursell >= URSELL_CNOIDAL:
-        theory, reason = "StokesV", f"Ursell number {ursell:.1f} >= {URSELL_CNOIDAL:.1f}, L/h = {length / depth:.1f} < {CNOIDAL_MIN_LENGTH_OVER_DEPTH:g}"
-    elif steepness < STEEPNESS_STOKES_I:
-        theory, reason = "StokesI", f"H/L = {steepness:.4f} < {STEEPNESS_STOKES_I}"
-    else:
-        theory, reason = "StokesII", f"Ursell number {ursell:.1f} < {URSELL_CNOIDAL:.1f}, H/L = {steepness:.4f} >= {STEEPNESS_STOKES_I}"
-    return TheoryChoice(theory=theory, ursell=ursell, steepness=steepness, reason=reason)
+    return TheoryChoice(theory="streamFunction", ursell=ursell, steepness=steepness,
+                        reason=f"the steady wave of any regular sea (Ursell number {ursell:.1f}, H/L = {steepness:.4f})")
 
 
 def stokes_wavenumber(height: float, period: float, depth: float) -> float:
