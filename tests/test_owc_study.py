@@ -278,6 +278,23 @@ def _acceptance(monkeypatch, tmp_path, skip_period: float | None = None, k_fines
     return passed, json.loads((tmp_path / "owc.json").read_text())
 
 
+def test_the_owc_acceptance_from_the_record_runs_no_free_decay(monkeypatch, tmp_path):
+    """FROM_RECORD=1 reads the free decay's record (validation/free_decay.json); a run without it writes it."""
+    from workflows import free_decay
+    _acceptance(monkeypatch, tmp_path)
+    assert json.loads((tmp_path / "free_decay.json").read_text())["comparison"]["natural_period_ratio"] == 1.01
+
+    def no_run(out, quick):
+        raise AssertionError("the free decay ran")
+    monkeypatch.setattr(free_decay, "run_and_report", no_run)
+    from workflows import validate
+    recorded = json.loads((tmp_path / "free_decay.json").read_text())
+    recorded["comparison"]["natural_period_ratio"] = 1.02
+    (tmp_path / "free_decay.json").write_text(json.dumps(recorded))
+    assert validate.validate_owc(tmp_path, from_record=True)
+    assert json.loads((tmp_path / "owc.json").read_text())["free_decay"]["natural_period_ratio"] == 1.02
+
+
 def test_the_owc_acceptance_needs_every_period_and_the_finest_sizes_within_5_percent(monkeypatch, tmp_path):
     passed, result = _acceptance(monkeypatch, tmp_path)
     assert passed and result["passed"] and len(result["per_period"]) == 9

@@ -249,7 +249,8 @@ def validate_owc(out: Path, from_record: bool = False) -> bool:
     """The chamber acceptance at the study resolution: the resonance and resolution studies, then
     |K_SPH - K_RANS| <= max(0.10, 10 %) and |phi_SPH - phi_RANS| <= 15 deg at every T (phi_out_in too where
     well conditioned), K at T = 7 s within 5 % between the two finest SPH resolutions, natural periods of the
-    free decay within 3 %. `from_record` runs no study case: the assessment of the rows the studies' records
+    free decay within 3 %. `from_record` runs no study case and no free decay (validation/free_decay.json, which a
+    run here rewrites): the assessment of the rows the studies' records
     hold with the key of now, or else of other code, flagged stale (a period or size without both is a failed
     criterion, as ever)."""
     from .free_decay import run_and_report
@@ -257,7 +258,13 @@ def validate_owc(out: Path, from_record: bool = False) -> bool:
     studies = REPO_ROOT / "runs" / "studies"
     run_study("resonance", studies / "resonance", record_only=from_record)
     run_study("resolution", studies / "resolution", record_only=from_record)
-    decay = run_and_report(studies / "free_decay", quick=False)
+    # the free decay's record is validation/free_decay.json (`make validate CASES=free_decay`, or a run here)
+    decay_record = out / "free_decay.json"
+    if from_record and decay_record.is_file():
+        decay = json.loads(decay_record.read_text())
+    else:
+        decay = run_and_report(studies / "free_decay", quick=False)
+        write_json(decay_record, {"case": "free_decay", "commit": git_commit(), **decay})
     rows = json.loads((studies / "resonance" / "results.json").read_text())["cases"]
     checks, passed = [], True
     # every period the study asks for: one that has no row (a sweep cut short) fails, it is not skipped
@@ -317,7 +324,7 @@ def validate_free_decay(out: Path) -> bool:
     from .free_decay import run_and_report
     runs = REPO_ROOT / "runs" / "studies" / "free_decay"
     decay = run_and_report(runs, quick=False)
-    write_json(out / "free_decay.json", {"case": "free_decay", **decay})
+    write_json(out / "free_decay.json", {"case": "free_decay", "commit": git_commit(), **decay})
     shutil.copyfile(runs / "free_decay.png", out / "free_decay.png")
     c = decay["comparison"]
     print(f"free_decay: SPH / RANS natural period {c['natural_period_ratio']:.4f}, damping ratio "
