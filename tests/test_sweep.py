@@ -267,6 +267,22 @@ def test_array_tasks_leave_rows_that_the_report_job_collects(sweep, monkeypatch)
         studies.run_single("resonance", out, True, QUICK_CASES, threads=1)
 
 
+def test_one_model_of_one_case_runs_alone(sweep, monkeypatch, tmp_path):
+    """`sweep STUDY --case N --model M`: a case's one model, into the case folder and the record beside the other's."""
+    calls, _ = sweep
+    monkeypatch.setattr(studies, "RECORD", tmp_path / "record")
+    models = []
+    real = stand_in(calls)
+    monkeypatch.setattr(studies, "run_case", lambda spec, out_dir, models_=None, **kw: (
+        models.append(kw["models"]), real(spec, out_dir, **kw))[1])
+    rows = studies.run_single("resonance", tmp_path / "study", False, 1, threads=1, models=("rans",))
+    assert models == [("rans",)] and [r["model"] for r in rows] == ["rans"]
+    assert set(rows_of(tmp_path / "record" / "resonance.json")) == {("rans", rows[0]["T"])}
+    # the resolution study's SPH cases have no RANS model
+    with pytest.raises(ValueError, match=r"--model rans: case 0 of the resolution study runs sph"):
+        studies.run_single("resolution", tmp_path / "res", False, 0, threads=1, models=("rans",))
+
+
 MPI_SWEEP = textwrap.dedent("""
     import sys
     from pathlib import Path

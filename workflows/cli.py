@@ -82,8 +82,16 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         print(f"wrote {array} and {report_job}; submit both, the report after the array:\n"
               f"  jobid=$(sbatch --parsable {array}) && sbatch --dependency=afterany:$jobid {report_job}")
         return 0
+    if args.model is not None and args.case is None:
+        print(f"sweep --model {args.model}: needs --case N (one case's model)", file=sys.stderr)
+        return 2
     if args.case is not None:
-        rows = studies.run_single(args.study, out, args.quick, args.case, args.threads, args.rans_ranks)
+        try:
+            rows = studies.run_single(args.study, out, args.quick, args.case, args.threads, args.rans_ranks,
+                                      models=None if args.model is None else (args.model,))
+        except ValueError as exc:
+            print(f"sweep: {exc}", file=sys.stderr)
+            return 2
         return 0 if all(r.get("status") == "ok" for r in rows) else 3
     page = studies.run_study(args.study, out, quick=args.quick, jobs=args.jobs, threads=args.threads,
                              rans_ranks=args.rans_ranks, record_only=args.record_only)
@@ -175,6 +183,7 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--threads", type=int, default=None, help="OpenMP threads per SPH run")
     s.add_argument("--slurm", action="store_true", help="write a SLURM job-array script and its report job instead of running")
     s.add_argument("--case", type=int, default=None, help="run only this case (a job-array task)")
+    s.add_argument("--model", choices=["sph", "rans"], default=None, help="with --case: run only this model of it")
     s.add_argument("--record-only", action="store_true",
                    help="run no case: results.json and the report from the rows this folder and the record have")
     s.add_argument("--rans-ranks", type=int, default=1,

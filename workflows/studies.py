@@ -476,10 +476,17 @@ export OMP_NUM_THREADS={threads}
     return paths
 
 
-def run_single(name: str, out: Path, quick: bool, index: int, threads: int | None, rans_ranks: int = 1) -> list[dict]:
-    """One case of a study (a SLURM array task): its rows in its case folder (and, a full study's, in its record),
-    its stages in the shared cache."""
+def run_single(name: str, out: Path, quick: bool, index: int, threads: int | None, rans_ranks: int = 1,
+               models: tuple[str, ...] | None = None) -> list[dict]:
+    """One case of a study (a SLURM array task), or `models` of it: its rows in its case folder (and, a full
+    study's, in its record), its stages in the shared cache."""
     study = study_cases(name, quick)
     if not 0 <= index < len(study.cases):
         raise ValueError(f"--case {index}: the {name} study has cases 0 to {len(study.cases) - 1}")
-    return _run_one(_tasks(study, out, threads, rans_ranks, _study_record(name, quick))[index])
+    task = _tasks(study, out, threads, rans_ranks, _study_record(name, quick))[index]
+    if models is not None:
+        if not set(models) <= set(task.models):
+            raise ValueError(f"--model {', '.join(models)}: case {index} of the {name} study runs "
+                             f"{', '.join(task.models)}")
+        task = replace(task, models=models)
+    return _run_one(task)
