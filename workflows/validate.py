@@ -250,9 +250,8 @@ def validate_owc(out: Path, from_record: bool = False) -> bool:
     |K_SPH - K_RANS| <= max(0.10, 10 %) and |phi_SPH - phi_RANS| <= 15 deg at every T (phi_out_in too where
     well conditioned), K at T = 7 s within 5 % between the two finest SPH resolutions, natural periods of the
     free decay within 3 %. `from_record` runs no study case and no free decay (validation/free_decay.json, which a
-    run here rewrites): the assessment of the rows the studies' records
-    hold with the key of now, or else of other code, flagged stale (a period or size without both is a failed
-    criterion, as ever)."""
+    run here rewrites): the assessment of the rows the studies' records hold with the key of now, or else of other
+    code, flagged stale (a period or size without both is a failed criterion, as ever)."""
     from .free_decay import run_and_report
     from .studies import convergence, linear_reference, run_study, sph_sizes, study_cases
     studies = REPO_ROOT / "runs" / "studies"
@@ -301,20 +300,19 @@ def validate_owc(out: Path, from_record: bool = False) -> bool:
     conv = abs(sph["change_finest_two"]) if finished else None
     passed &= conv is not None and conv <= 0.05
     passed &= decay["comparison"]["passed"]
+    stale = {"resonance": sum(bool(r.get("stale")) for r in rows), "resolution": sum(bool(r.get("stale")) for r in res)}
     write_json(out / "owc.json", {
         "case": "owc", "criteria": "|dK| <= max(0.10, 10 %), |dphi| <= 15 deg per T; K(T = 7 s) within 5 % between "
         "the two finest SPH resolutions; free-decay natural periods within 3 %",
         "rows": "the studies' records (validation/studies/), no case run" if from_record else "the studies, run",
-        "commit": git_commit(), "passed": passed,
-        "stale_rows": {"resonance": sum(bool(r.get("stale")) for r in rows), "resolution": sum(bool(r.get("stale")) for r in res)},
-        "per_period": checks, "K_change_finest_two_sph": conv,
+        "commit": git_commit(), "passed": passed, "stale_rows": stale, "per_period": checks, "K_change_finest_two_sph": conv,
         "resolution": resolution,
         "free_decay": {**decay["comparison"], "cases": decay["cases"]}})
-    stale = sum(len(c.get("stale", [])) for c in checks)
     print(f"owc: {sum(c['passed'] for c in checks)}/{len(checks)} periods within tolerance, K change between the two "
           f"finest SPH resolutions {conv}, free-decay natural-period ratio "
           f"{decay['comparison']['natural_period_ratio']:.4f} -> {'passed' if passed else 'FAILED'}"
-          + (f"; {stale} resonance row(s) ran with other code than now's (stale)" if stale else ""))
+          + (f"; rows that ran with other code than now's (stale): {stale['resonance']} resonance, "
+             f"{stale['resolution']} resolution" if any(stale.values()) else ""))
     return passed
 
 
