@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from workflows.analysis import group_velocity, wavelength
+from workflows.analysis.stream_function_rienecker_fenton1981 import solve as solve_stream_function
 from workflows import owc_study
 from workflows.chamber import chamber_geometry
 from workflows.far_field_scene import plan
@@ -82,9 +83,10 @@ def test_the_rans_incident_wave_is_the_sph_far_field_moved_to_the_long_flume_wal
 
 
 def test_the_rans_inlet_is_calibrated_to_the_height_its_far_field_had_at_the_wall(monkeypatch, tmp_path):
-    """In the long flume the far field runs at H, then at H^2 / (its height at the wall in the RANS window), with the
-    same cell sizes and wave theory; the chamber's inlet makes that wave on the mesh of H. At 2 L (the SPH's frame) or
-    with the calibration off, the inlet makes H."""
+    """In the long flume the far field runs at H, then at H a1(H) / a1(at the wall in the RANS window), a1(H) the first
+    harmonic of the stream-function wave of H (1.963 of 2 m at T = 7 s), with the same cell sizes and wave theory; the
+    chamber's inlet makes that wave on the mesh of H. At 2 L (the SPH's frame) or with the calibration off, the inlet
+    makes H."""
     spec = spec_with(FULL, period=7.0)
     window = spec.rans_window()
     runs: list[dict] = []
@@ -101,7 +103,9 @@ def test_the_rans_inlet_is_calibrated_to_the_height_its_far_field_had_at_the_wal
 
     monkeypatch.setattr(owc_study, "run_far_field", far_field)
     path, inlet = owc_study._rans_incident(spec, tmp_path, progress=False)
-    assert inlet == pytest.approx(2.0 * 2.0 / 2.2) and path.name == "coupling2.h5" and window[1] < spec.rans_end_time
+    first_harmonic = 2 * solve_stream_function(2.0, 7.0, 10.0).first_harmonic_amplitude
+    assert first_harmonic == pytest.approx(1.963, abs=1e-3)
+    assert inlet == pytest.approx(2.0 * first_harmonic / 2.2) and path.name == "coupling2.h5" and window[1] < spec.rans_end_time
     nominal, calibrated = plan(runs[0]), plan(runs[1])
     assert nominal.flume.wave.height == 2.0 and calibrated.flume.wave.height == pytest.approx(inlet)
     assert calibrated.flume.wave.theory == nominal.flume.wave.theory

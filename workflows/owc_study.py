@@ -30,6 +30,7 @@ import h5py
 import numpy as np
 
 from foam_cases.owc_chamber import DEFAULT_NUMERICS, ChamberCase
+from foam_cases.wave_flume.theory import first_harmonic_height
 
 from .analysis import (HarmonicFit, fit_harmonics, group_velocity, lowpass_zero_phase, phase_lag_from_fits,
                        separate_mansard_funke, wavelength, wrap_phase_deg, zero_crossing_heights)
@@ -296,16 +297,19 @@ def _rans_incident(spec: ChamberSpec, out_dir: Path, progress: bool) -> tuple[Pa
     """The coupling.h5 of the RANS chamber's incident-only far field, and the height its inlet makes. Where the
     RANS flume is the SPH's frame (same wall, same end) both are the SPH's. In a longer flume interFoam's wave
     grows on the way (T = 4 / 5 / 7 s, 6 / 7 / 8 L: 2.240 / 2.264 / 2.167 m at the wall for 2 m), so with
-    `rans_calibrate_inlet` the inlet's height is scaled once by H over the height the far field had at the wall
-    in the RANS window, and the far field is run again at it (T = 5 / 7 s: inlet 1.767 / 1.846 m gave 2.071 /
-    2.058 m at the wall, against the SPH's 2.049 / 2.021 m)."""
+    `rans_calibrate_inlet` the inlet's height is scaled once by the first harmonic of the wave of H over the one
+    the far field had at the wall in the RANS window, and the far field is run again at it (StokesII, whose first
+    harmonic is H: at T = 5 / 7 s inlet 1.767 / 1.846 m gave 2.071 / 2.058 m at the wall, against the SPH's 2.049 /
+    2.021 m). The stream-function wave's first harmonic is short of H (1.940 m for 2 m at T = 9 s, 4.143 m for
+    5 m): scaled by H itself the 5 m wave's inlet was 5.727 m, for a first harmonic of 5 m at the wall."""
     if spec.rans_flume() == FLUME_WAVELENGTHS:
         return run_far_field_stage(coupled_chamber_scene(spec), out_dir / "coupled", progress)[1], spec.height
     nominal = run_far_field(rans_far_field_scene(spec), rans_far_field_folder(spec, out_dir, spec.height), progress)
     if not spec.rans_calibrate_inlet:
         return nominal, spec.height
     at_wall = fit_harmonics(*_incident(nominal), spec.period, window=spec.rans_window()).height
-    inlet = spec.height * spec.height / at_wall
+    theory = far_field_plan(rans_far_field_scene(spec)).flume.wave.theory
+    inlet = spec.height * first_harmonic_height(theory, spec.height, spec.period, spec.chamber().depth) / at_wall
     return run_far_field(rans_far_field_scene(spec, inlet), rans_far_field_folder(spec, out_dir, inlet), progress), inlet
 
 

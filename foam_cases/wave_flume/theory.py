@@ -83,3 +83,12 @@ def stream_function_inlet(height: float, period: float, depth: float) -> dict[st
     return {"uMean": wave.mean_speed, "waveLength": 2.0 * math.pi / k,
             "Bjs": (wave.b * k ** 1.5 / math.sqrt(G)).tolist(),
             "Ejs": (k * wave.eta_cosine_coefficients()[1:]).tolist()}
+
+
+def first_harmonic_height(theory: str, height: float, period: float, depth: float) -> float:
+    """2a₁ (m), the first-harmonic height of the regular wave of height H an inlet of `theory` is asked for: the
+    stream-function wave's own (1.940 m for H = 2 m, 4.143 m for H = 5 m at T = 9 s, h = 10 m), H for the Stokes
+    and cnoidal inlets (StokesI and II put all of H into it)."""
+    if theory == "streamFunction":
+        return 2.0 * solve_stream_function(height, period, depth).first_harmonic_amplitude
+    return height
