@@ -155,14 +155,20 @@ def test_a_row_recorded_before_a_spec_field_was_added_is_replaced_not_kept_besid
     assert len(cases) == 2 * FULL_CASES and all(r["key"] != "from older code" for r in cases)
 
 
-def test_a_record_only_study_runs_no_case_and_reports_what_the_record_has(sweep, monkeypatch, tmp_path):
-    calls, _ = sweep
+def _record_two_periods(calls: Path, monkeypatch, tmp_path) -> list[float]:
+    """A full resonance study stopped during its third case: the record holds the first two; the periods."""
     monkeypatch.setattr(studies, "RECORD", tmp_path / "record")
     periods = [c.period for c in studies.study_cases("resonance", quick=False).cases]
     monkeypatch.setattr(studies, "run_case", stand_in(calls, stop_period=periods[2]))
     with pytest.raises(KeyboardInterrupt):
         studies.run_study("resonance", tmp_path / "first", jobs=1)
     calls.write_text("")
+    return periods
+
+
+def test_a_record_only_study_runs_no_case_and_reports_what_the_record_has(sweep, monkeypatch, tmp_path):
+    calls, _ = sweep
+    periods = _record_two_periods(calls, monkeypatch, tmp_path)
     record = tmp_path / "record" / "resonance.json"
     data = json.loads(record.read_text())
     data["cases"].reverse()  # rows recorded in another order, as sessions add them
@@ -178,14 +184,9 @@ def test_a_record_only_study_reports_rows_of_other_code_flagged_stale(sweep, mon
     """The record outlives the run folders: after a code change a record-only study still reports its rows, each
     flagged stale with its commit, where no row of now stands; a study run reruns them and the flag goes."""
     calls, _ = sweep
-    monkeypatch.setattr(studies, "RECORD", tmp_path / "record")
-    periods = [c.period for c in studies.study_cases("resonance", quick=False).cases]
-    monkeypatch.setattr(studies, "run_case", stand_in(calls, stop_period=periods[2]))
-    with pytest.raises(KeyboardInterrupt):
-        studies.run_study("resonance", tmp_path / "first", jobs=1)
+    periods = _record_two_periods(calls, monkeypatch, tmp_path)
     code = studies.chamber_code_digests()
     monkeypatch.setattr(studies, "chamber_code_digests", lambda: ("other chamber code", code[1]))
-    calls.write_text("")
     studies.run_study("resonance", tmp_path / "assessed", jobs=1, record_only=True)
     assert periods_run(calls) == []
     cases = rows_of(tmp_path / "assessed" / "results.json")
