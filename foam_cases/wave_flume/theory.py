@@ -76,7 +76,8 @@ def stream_function_inlet(height: float, period: float, depth: float) -> dict[st
     That inlet makes η = (1/k) Σ Ejs_j cos jθ and u = L/T − uMean + √(g/k) Σ j Bjs_j cosh(jkz)/cosh(jkh) cos jθ,
     θ = kx − ωt, z from the bed; the solver's lab-frame wave is η = Σ E_j cos jθ and u = c − Ū + Σ jk B_j
     cosh(jkz)/cosh(jkh) cos jθ, crest at θ = 0 in both. So uMean = Ū, Bjs_j = k^(3/2) B_j/√g and Ejs_j = k E_j.
-    The solver's wave carries no mean mass flux in the lab frame (Q = c h): the inlet adds none to a flume.
+    The solver's wave carries no mean mass flux in the lab frame (Q = c h): StokesII's carries the wave's mass
+    transport into the flume (in the tiny test flume 0.55 m²/s at 1 L; this inlet 0.044 m²/s).
     """
     wave = solve_stream_function(height, period, depth)
     k = wave.k
